@@ -159,6 +159,7 @@ ordered_json simulation_json(const SimulationSummary& s, const FloquetResult* st
   j["cycles"] = s.cycles;
   j["steps"] = s.steps;
   j["rhs_evaluations"] = s.rhs_evaluations;
+  j["rejected_steps"] = s.rejected_steps;
   j["restarts"] = s.restarts;
   j["wall_time_s"] = s.wall_time_s;
   j["end_time_s"] = s.end_time_s;

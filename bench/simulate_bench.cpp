@@ -37,6 +37,7 @@ void BM_ThreeHundredLcoCycles(benchmark::State& state) {
   state.counters["cycles"] = s.cycles;
   state.counters["steps"] = static_cast<double>(s.steps);
   state.counters["rhs_evaluations"] = static_cast<double>(s.rhs_evaluations);
+  state.counters["rejected"] = static_cast<double>(s.rejected_steps);
   state.counters["restarts"] = static_cast<double>(s.restarts);
   static const char* const labels[] = {"adams", "bdf", "dopri5", "fehlberg78"};
   state.SetLabel(labels[state.range(0)]);

@@ -36,6 +36,11 @@ struct RhsRejected {
   double t;
 };
 
+// A try whose error estimate is not finite (NaN passes no test): a failure, as CVODE's.
+struct NonFiniteTry {
+  double t;
+};
+
 // A crossing on (a, b]: g leaves a nonzero value at a and is zero or of the other sign at b.
 // A function that is exactly zero at a (after a restart at its root, or at t0) is not
 // reported until it has left zero, as in CVODE.
@@ -88,87 +93,174 @@ class OdeintIntegrator::Stepper {
 
 namespace {
 
-// Odeint's Dormand-Prince 5(4) dense-output stepper and its native continuous extension.
+/// The error test of CVODE, so that a tolerance means the same with every backend: the
+/// weighted RMS norm of the local error estimate, weights atol + rtol max(|y0_i|, |y1_i|)
+/// over the step (as Hairer's DOPRI5 and DOP853 codes weigh it). A step passes at <= 1.
+template <class State>
+double weighted_rms_error(const State& y0, const State& y1, const State& error, std::size_t n,
+                          double rtol, double atol) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = error[i] / (atol + rtol * std::max(std::abs(y0[i]), std::abs(y1[i])));
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+/// Step-size control of an embedded pair whose error estimate is O(h^k): Gustafsson's PI
+/// controller as Hairer, Norsett and Wanner give it (Solving ODEs I, sec. II.4, and their
+/// DOPRI5 code), h_new = h (0.9 / err^(1/k - 0.75 beta)) err_previous^beta, the change
+/// limited to a factor 0.2...10 and no growth right after a rejection. odeint's own
+/// controller keeps h while 0.5 < err <= 1, so along a cycle, where the error constant
+/// keeps changing, a high-order pair is rejected in about one step of four; this one tracks
+/// err ~ 0.9^k and is rejected a few times per cycle.
+class StepSizeController {
+ public:
+  StepSizeController(const OdeintOptions& o, double error_order, double beta)
+      : rtol_(o.relative_tolerance), atol_(o.absolute_tolerance), max_step_(o.max_step),
+        exponent_(1.0 / error_order - 0.75 * beta), beta_(beta) {}
+
+  void reset() {
+    error_previous_ = kErrorFloor;
+    rejected_previous_ = false;
+  }
+
+  template <class State>
+  [[nodiscard]] double error(const State& y0, const State& y1, const State& e, std::size_t n) const {
+    return weighted_rms_error(y0, y1, e, n, rtol_, atol_);
+  }
+
+  /// Judges a try of size h with error norm err; sets the next step size either way and
+  /// returns whether the try is accepted.
+  bool judge(double err, double h, double& h_next) {
+    if (err <= 1.0) {
+      const double proportional = std::pow(std::max(err, kErrorFloor), exponent_);
+      const double integral = beta_ > 0.0 ? std::pow(error_previous_, beta_) : 1.0;
+      const double shrink = std::clamp(proportional / (integral * kSafety), 1.0 / kMaxGrowth,
+                                       1.0 / kMinShrink);
+      h_next = h / shrink;
+      if (rejected_previous_) h_next = std::min(h_next, h);
+      error_previous_ = std::max(err, kErrorFloor);
+      rejected_previous_ = false;
+    } else {
+      h_next = h / std::min(std::pow(err, exponent_) / kSafety, 1.0 / kMinShrink);
+      rejected_previous_ = true;
+    }
+    if (max_step_ > 0.0) h_next = std::min(h_next, max_step_);
+    return err <= 1.0;
+  }
+
+ private:
+  static constexpr double kSafety = 0.9, kMinShrink = 0.2, kMaxGrowth = 10.0, kErrorFloor = 1e-4;
+  double rtol_, atol_, max_step_, exponent_, beta_;
+  double error_previous_ = kErrorFloor;
+  bool rejected_previous_ = false;
+};
+
+constexpr long kMaxRejectionsInARow = 500;
+
+void check_step_size(double t, double h) {
+  if (t + h == t) throw std::runtime_error("the step size fell below the resolution of t");
+}
+
+// Dormand-Prince 5(4), odeint's FSAL error stepper, with its native 4th-order continuous
+// extension (which reads the stages of the last step: interpolation follows an accepted try).
 template <class State>
 class Dopri5Stepper final : public OdeintIntegrator::Stepper {
  public:
   Dopri5Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
-      : dense_(odeint::make_dense_output(o.absolute_tolerance, o.relative_tolerance, o.max_step,
-                                         Dopri5())),
-        rhs_{&system, n, &rhs_count},
-        x_(make_state<State>(n)) {}
-
-  void reset(double t, std::span<const double> y, double dt) override {
-    std::copy(y.begin(), y.end(), x_.begin());
-    dense_.initialize(x_, t, dt);
-  }
-  void shorten_next_step(double dt) override {
-    // The dense-output stepper takes a step size only through initialize(), which recomputes
-    // the FSAL derivative: one extra evaluation, at break points and at the end of a run.
-    x_ = dense_.current_state();
-    dense_.initialize(x_, dense_.current_time(), dt);
-  }
-  long advance() override {
-    const long before = *rhs_.count;
-    dense_.do_step(rhs_);
-    // Every try costs six evaluations (FSAL), plus one after initialize() for the derivative.
-    return (*rhs_.count - before) / 6 - 1;
-  }
-  [[nodiscard]] double time() const override { return dense_.current_time(); }
-  [[nodiscard]] double next_step() const override { return dense_.current_time_step(); }
-  [[nodiscard]] std::span<const double> state() const override {
-    return {dense_.current_state().data(), rhs_.n};
-  }
-  void interpolate(double t, std::span<double> out) override {
-    dense_.calc_state(t, x_);
-    std::copy_n(x_.begin(), rhs_.n, out.begin());
-  }
-
- private:
-  using Dopri5 = odeint::runge_kutta_dopri5<State>;
-  typename odeint::result_of::make_dense_output<Dopri5>::type dense_;
-  Rhs<State> rhs_;
-  State x_;  // odeint reads and writes whole states: the span's data goes through here
-};
-
-// Odeint's controlled Runge-Kutta-Fehlberg 7(8), which has no continuous extension: dense
-// output is Hermite interpolation on the step's end points.
-template <class State>
-class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
- public:
-  Fehlberg78Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
-      : controlled_(odeint::make_controlled(o.absolute_tolerance, o.relative_tolerance, o.max_step,
-                                            Rkf78())),
-        rhs_{&system, n, &rhs_count},
-        x0_(make_state<State>(n)), f0_(x0_), a0_(x0_), x1_(x0_), f1_(x0_), a1_(x0_), work_(x0_) {}
+      : rhs_{&system, n, &rhs_count},
+        control_(o, 5.0, 0.04),
+        x0_(make_state<State>(n)), f0_(x0_), x1_(x0_), f1_(x0_), x_try_(x0_), f_try_(x0_), error_(x0_) {}
 
   void reset(double t, std::span<const double> y, double dt) override {
     std::copy(y.begin(), y.end(), x1_.begin());
     t0_ = t1_ = t;
     dt_ = dt;
     derivative_current_ = false;
+    control_.reset();
   }
   void shorten_next_step(double dt) override { dt_ = dt; }
   long advance() override {
     if (!derivative_current_) rhs_(x1_, f1_, t1_);
-    long rejected = 0;
-    for (;;) {
-      double t = t1_, dt = dt_;
-      const bool accepted = controlled_.try_step(rhs_, x1_, f1_, t, x0_, dt) == odeint::success;
-      dt_ = dt;
-      if (accepted) {
+    derivative_current_ = true;
+    for (long rejected = 0;; ++rejected) {
+      const double h = dt_;
+      rk_.do_step(rhs_, x1_, f1_, t1_, x_try_, f_try_, h, error_);
+      const double err = control_.error(x1_, x_try_, error_, rhs_.n);
+      if (!std::isfinite(err)) throw NonFiniteTry{t1_};
+      if (control_.judge(err, h, dt_)) {
         std::swap(x0_, x1_);
+        std::swap(x1_, x_try_);
+        std::swap(f0_, f1_);
+        std::swap(f1_, f_try_);  // FSAL: the end derivative is the next step's first stage
+        t0_ = t1_;
+        t1_ += h;
+        return rejected;
+      }
+      if (rejected + 1 >= kMaxRejectionsInARow) throw std::runtime_error("500 step size reductions in a row");
+      check_step_size(t1_, dt_);
+    }
+  }
+  [[nodiscard]] double time() const override { return t1_; }
+  [[nodiscard]] double next_step() const override { return dt_; }
+  [[nodiscard]] std::span<const double> state() const override { return {x1_.data(), rhs_.n}; }
+  void interpolate(double t, std::span<double> out) override {
+    rk_.calc_state(t, x_try_, x0_, f0_, t0_, x1_, f1_, t1_);
+    std::copy_n(x_try_.begin(), rhs_.n, out.begin());
+  }
+
+ private:
+  odeint::runge_kutta_dopri5<State> rk_;
+  Rhs<State> rhs_;
+  StepSizeController control_;
+  State x0_, f0_, x1_, f1_;     // y, y' at the last step's ends
+  State x_try_, f_try_, error_;  // the try; x_try_ is scratch between tries
+  double t0_ = 0.0, t1_ = 0.0, dt_ = 0.0;
+  bool derivative_current_ = false;  // f1_ = f(t1_, x1_)
+};
+
+// Runge-Kutta-Fehlberg 7(8), odeint's error stepper, which has no continuous extension:
+// dense output is Hermite interpolation on the step's end points.
+template <class State>
+class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
+ public:
+  Fehlberg78Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
+      : rhs_{&system, n, &rhs_count},
+        control_(o, 8.0, 0.0),  // beta = 0 as in Hairer's DOP853
+        x0_(make_state<State>(n)), f0_(x0_), a0_(x0_), x1_(x0_), f1_(x0_), a1_(x0_),
+        x_try_(x0_), error_(x0_), work_(x0_) {}
+
+  void reset(double t, std::span<const double> y, double dt) override {
+    std::copy(y.begin(), y.end(), x1_.begin());
+    t0_ = t1_ = t;
+    dt_ = dt;
+    derivative_current_ = false;
+    control_.reset();
+  }
+  void shorten_next_step(double dt) override { dt_ = dt; }
+  long advance() override {
+    if (!derivative_current_) rhs_(x1_, f1_, t1_);
+    derivative_current_ = true;
+    for (long rejected = 0;; ++rejected) {
+      const double h = dt_;
+      rk_.do_step(rhs_, x1_, f1_, t1_, x_try_, h, error_);
+      const double err = control_.error(x1_, x_try_, error_, rhs_.n);
+      if (!std::isfinite(err)) throw NonFiniteTry{t1_};
+      if (control_.judge(err, h, dt_)) {
+        std::swap(x0_, x1_);
+        std::swap(x1_, x_try_);
         std::swap(f0_, f1_);
         t0_ = t1_;
-        t1_ = t;
+        t1_ += h;
         second_derivatives_ = derivative_current_ = false;
         // The end derivative serves the interpolation and is the next step's first stage.
         rhs_(x1_, f1_, t1_);
         derivative_current_ = true;
         return rejected;
       }
-      if (++rejected >= 500) throw std::runtime_error("500 step size reductions in a row");
-      if (t1_ + dt_ == t1_) throw std::runtime_error("the step size fell below the resolution of t");
+      if (rejected + 1 >= kMaxRejectionsInARow) throw std::runtime_error("500 step size reductions in a row");
+      check_step_size(t1_, dt_);
     }
   }
   [[nodiscard]] double time() const override { return t1_; }
@@ -218,10 +310,11 @@ class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
     return true;
   }
 
-  using Rkf78 = odeint::runge_kutta_fehlberg78<State>;
-  typename odeint::result_of::make_controlled<Rkf78>::type controlled_;
+  odeint::runge_kutta_fehlberg78<State> rk_;
   Rhs<State> rhs_;
-  State x0_, f0_, a0_, x1_, f1_, a1_, work_;  // y, y', y'' at the step's ends; scratch
+  StepSizeController control_;
+  State x0_, f0_, a0_, x1_, f1_, a1_;  // y, y', y'' at the last step's ends
+  State x_try_, error_, work_;         // the try; scratch
   double t0_ = 0.0, t1_ = 0.0, dt_ = 0.0;
   bool derivative_current_ = false;  // f1_ = f(t1_, x1_)
   bool second_derivatives_ = false;  // a0_, a1_ belong to the last step
@@ -379,6 +472,9 @@ bool OdeintIntegrator::take_step(double t_stop) {
   const double t_start = t_;
   try {
     statistics_.error_test_failures += stepper_->advance();
+  } catch (const NonFiniteTry& failed) {
+    message_ = "OdeintIntegrator: non-finite state in the step from t = " + number(failed.t);
+    return false;
   } catch (const RhsRejected& rejected) {
     message_ = "OdeintIntegrator: step failed at t = " + number(t_start) +
                ": the right-hand side rejected the state at t = " + number(rejected.t);

@@ -25,7 +25,9 @@ enum class OdeintMethod {
 };
 
 /// Options of OdeintIntegrator; the fields mean what CvodeOptions' fields of the same name mean.
-/// The error test is odeint's: |err_i| <= atol + rtol (|y_i| + h |y'_i|) for every component.
+/// The error test is CVODE's, so that a tolerance means the same with either backend: the
+/// weighted RMS norm of the local error estimate, weights atol + rtol max(|y0_i|, |y1_i|),
+/// is <= 1. The step size follows Hairer's PI controller (odeint provides the pairs only).
 struct OdeintOptions {
   OdeintMethod method = OdeintMethod::kDopri5;
   double relative_tolerance = 1e-8;

@@ -244,8 +244,10 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
   }
 
   // "Decayed" is measured on the structural state's distance from the static equilibrium.
+  // (Once per step: a plain root, not std::hypot, whose overflow guard costs more here.)
   auto deviation = [&](std::span<const double> y) {
-    return std::hypot(y[0] - equilibrium_q[0], y[1] - equilibrium_q[1], std::hypot(y[2], y[3]));
+    const double d0 = y[0] - equilibrium_q[0], d1 = y[1] - equilibrium_q[1];
+    return std::sqrt(d0 * d0 + d1 * d1 + y[2] * y[2] + y[3] * y[3]);
   };
   double peak_deviation = deviation(y0);
   CycleTracker tracker;
@@ -279,6 +281,7 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
     const IntegratorStatistics& st = integrator.statistics();
     summary.steps = st.steps;
     summary.rhs_evaluations = st.rhs_evaluations;
+    summary.rejected_steps = st.error_test_failures;
     summary.restarts = st.restarts;
     summary.cycles = tracker.count();
     summary.wall_time_s =
@@ -293,6 +296,8 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
   };
 
   long steps_since_progress = 0;
+  std::vector<double> y_restart;  // the state a restart takes (kicked by an impulse)
+  y_restart.reserve(system.state_size());
   while (true) {
     const double t_stop = next_break < break_points.size() ? break_points[next_break] : tau_end;
     const StepStatus status = integrator.step(t_stop);
@@ -396,9 +401,10 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
       if (options.early_stop) return finish(decided_outcome, decided_message);
     }
 
-    std::vector<double> y_restart(y.begin(), y.end());
+    if (restart) y_restart.assign(y.begin(), y.end());
     if (status == StepStatus::kStopReached && next_break < break_points.size() &&
         t_now >= break_points[next_break]) {
+      y_restart.assign(y.begin(), y.end());
       for (const ModalImpulse& i : impulses) {
         if (std::abs(i.time_s / s_per_tau - t_now) <= 1e-12 * std::max(1.0, t_now)) {
           y_restart[2] += i.q_rate_per_s[0] * s_per_tau;
@@ -450,8 +456,8 @@ std::string SimulationSummary::FullReport() const {
                      cycle.q2.mean, cycle.q2.first_harmonic, cycle.q2.half_range);
   }
   s += fmt::format("Simulated         {:.6g} s, {} cycles\n", end_time_s, cycles);
-  s += fmt::format("Cost              {} steps, {} rhs evaluations, {} restarts, {:.3g} s wall\n",
-                   steps, rhs_evaluations, restarts, wall_time_s);
+  s += fmt::format("Cost              {} steps ({} rejected), {} rhs evaluations, {} restarts, {:.3g} s wall\n",
+                   steps, rejected_steps, rhs_evaluations, restarts, wall_time_s);
   return s;
 }
 

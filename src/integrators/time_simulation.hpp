@@ -116,6 +116,7 @@ struct SimulationSummary {
   int cycles = 0;                ///< Poincare crossings counted
   long steps = 0;
   long rhs_evaluations = 0;
+  long rejected_steps = 0;       ///< error test failures
   long restarts = 0;             ///< kink crossings and disturbances
   double wall_time_s = 0.0;
   std::vector<HistoryRow> history;

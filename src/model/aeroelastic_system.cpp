@@ -1,7 +1,10 @@
 #include "model/aeroelastic_system.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 namespace stallflutter {
 
@@ -22,8 +25,12 @@ AeroelasticSystem::AeroelasticSystem(const ModelDefinition& d, double speed_m_s)
       root_angle_(d.root_angle_rad),
       speed_(speed_m_s),
       semi_chord_(d.semi_chord_m()) {
+  if (lag_.pole_count() > kMaxLagPoles) {
+    throw std::invalid_argument("AeroelasticSystem: at most " + std::to_string(kMaxLagPoles) +
+                                " lag poles, got " + std::to_string(lag_.pole_count()));
+  }
   size_ = 4 + 3 * lag_.pole_count() + 4;
-  region_ = deviation_.region(root_angle_);
+  set_region(deviation_.region(root_angle_));
   const double b_over_u = semi_chord_ / speed_;
   stiffness_ = structure_.stiffness_omega * b_over_u * b_over_u;
   damping_ = structure_.damping_omega * b_over_u;
@@ -49,6 +56,14 @@ AeroelasticSystem::AeroelasticSystem(const ModelDefinition& d, double speed_m_s)
   s1_int_ = lift_.s1 * lift_w + moment_.s1 * moment_w;
   lift_nl_ = s.h;
   moment_nl_ = 2.0 * s.t;
+
+  // The accelerations per input, so that rhs() does one product per input and no solve.
+  acc_per_q_ = effective_mass_inverse_ * (a_q_ - stiffness_);
+  acc_per_v_ = effective_mass_inverse_ * (a_v_ - damping_);
+  acc_per_alpha_u_ = effective_mass_inverse_ * (d_direct * g_int_);
+  acc_per_alpha_u_rate_ = effective_mass_inverse_ * s1_int_;
+  acc_per_cl2_ = effective_mass_inverse_ * lift_nl_;
+  acc_per_cm2_ = effective_mass_inverse_ * moment_nl_;
 }
 
 void AeroelasticSystem::set_gust(const Gust& gust) {
@@ -80,11 +95,13 @@ void AeroelasticSystem::evaluate(double tau, std::span<const double> y, Derived&
   r.v << y[2], y[3];
   r.alpha_u = uniform_alpha(tau);
   r.alpha_u_rate = uniform_alpha_rate(tau);
-  Eigen::Vector2d load = (a_q_ - stiffness_) * r.q + (a_v_ - damping_) * r.v +
-                         lag_.direct * g_int_ * r.alpha_u + s1_int_ * r.alpha_u_rate +
-                         lift_nl_ * y[index_cl2()] + moment_nl_ * y[index_cm2()];
-  for (std::size_t k = 0; k < lag_poles(); ++k) load += Eigen::Vector2d(y[index_lag(k, 0)], y[index_lag(k, 1)]);
-  r.acc = effective_mass_inverse_ * load;
+  Eigen::Vector2d lag_load(y[index_lag(0, 0)], y[index_lag(0, 1)]);
+  for (std::size_t k = 1; k < lag_poles(); ++k) lag_load += Eigen::Vector2d(y[index_lag(k, 0)], y[index_lag(k, 1)]);
+  // Summed as a tree: the terms are independent, so the latency is that of two additions.
+  r.acc = ((acc_per_q_ * r.q + acc_per_v_ * r.v) +
+           (acc_per_alpha_u_ * r.alpha_u + acc_per_alpha_u_rate_ * r.alpha_u_rate)) +
+          ((acc_per_cl2_ * y[index_cl2()] + acc_per_cm2_ * y[index_cm2()]) +
+           effective_mass_inverse_ * lag_load);
   const Eigen::Vector2d& hr = structure_.h_reference;
   const Eigen::Vector2d& tr = structure_.theta_reference;
   r.alpha = r.alpha_u + tr.dot(r.q) - hr.dot(r.v);
@@ -107,19 +124,20 @@ bool AeroelasticSystem::rhs(double tau, std::span<const double> y, std::span<dou
     ydot[index_reference_lag(k)] = -p * y[index_reference_lag(k)] + c * r.w;
   }
   // Stall parts: Cz2'' + r1 Cz2' + r2 Cz2 = -r2 dCz - r3 dCz', r's at the instantaneous dCz.
-  const double dcl = deviation_.lift(r.alpha, region_);
-  const double dcm = deviation_.moment(r.alpha, region_);
-  const double dcl_rate = deviation_.lift_slope(region_) * r.alpha_rate;
-  const double dcm_rate = deviation_.moment_slope(region_) * r.alpha_rate;
+  const double dcl = segment_.lift_slope * r.alpha + segment_.lift_at_zero;
+  const double dcm = segment_.moment_slope * r.alpha + segment_.moment_at_zero;
+  const double dcl_rate = segment_.lift_slope * r.alpha_rate;
+  const double dcm_rate = segment_.moment_slope * r.alpha_rate;
   const std::size_t l = index_cl2(), m = index_cm2();
   ydot[l] = y[l + 1];
   ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] - stall_.r2(dcl) * (y[l] + dcl) - stall_.r3(dcl) * dcl_rate;
   ydot[m] = y[m + 1];
   ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] - stall_.r2(dcm) * (y[m] + dcm) - stall_.r3(dcm) * dcm_rate;
-  for (std::size_t i = 0; i < size_; ++i) {
-    if (!std::isfinite(ydot[i])) return false;
-  }
-  return true;
+  // 0 * v is NaN exactly for an infinite or NaN v: one branch-free sum checks them all
+  // (a branch per component cost a quarter of this function).
+  double non_finite[2] = {0.0, 0.0};  // two chains: half the latency of one
+  for (std::size_t i = 0; i < size_; ++i) non_finite[i & 1] += 0.0 * ydot[i];
+  return non_finite[0] + non_finite[1] == 0.0;
 }
 
 double AeroelasticSystem::alpha_reference(double tau, std::span<const double> y) const {
@@ -142,11 +160,11 @@ void AeroelasticSystem::events(double tau, std::span<const double> y, std::span<
 void AeroelasticSystem::update_region_after_event(int event, int direction, double alpha_ref) {
   const int last = static_cast<int>(deviation_.nodes().size());
   if (event == kEventNodeAbove && direction > 0 && region_ < last) {
-    ++region_;
+    set_region(region_ + 1);
   } else if (event == kEventNodeBelow && direction < 0 && region_ > 0) {
-    --region_;
+    set_region(region_ - 1);
   } else {
-    region_ = deviation_.region(alpha_ref);  // a grazing or reversed report: trust alpha
+    set_region(deviation_.region(alpha_ref));  // a grazing or reversed report: trust alpha
   }
 }
 
@@ -176,7 +194,7 @@ std::vector<double> AeroelasticSystem::steady_state(const Eigen::Vector2d& q) {
   y[0] = q[0];
   y[1] = q[1];
   const double alpha = alpha_reference(0.0, y);
-  region_ = deviation_.region(alpha);
+  set_region(deviation_.region(alpha));
   const Eigen::Vector2d lag_input = g_int_ * uniform_alpha(0.0) + g_theta_ * q;
   for (std::size_t k = 0; k < lag_poles(); ++k) {
     const double gain = lag_.residues[k] / lag_.poles[k];
@@ -193,12 +211,12 @@ Eigen::MatrixXd AeroelasticSystem::linear_state_matrix() const {
   const Eigen::Index n = static_cast<Eigen::Index>(size_);
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
   a.block<2, 2>(0, 2).setIdentity();
-  a.block<2, 2>(2, 0) = effective_mass_inverse_ * (a_q_ - stiffness_);
-  a.block<2, 2>(2, 2) = effective_mass_inverse_ * (a_v_ - damping_);
+  a.block<2, 2>(2, 0) = acc_per_q_;
+  a.block<2, 2>(2, 2) = acc_per_v_;
   const auto cl2 = static_cast<Eigen::Index>(index_cl2());
   const auto cm2 = static_cast<Eigen::Index>(index_cm2());
-  a.block<2, 1>(2, cl2) = effective_mass_inverse_ * lift_nl_;
-  a.block<2, 1>(2, cm2) = effective_mass_inverse_ * moment_nl_;
+  a.block<2, 1>(2, cl2) = acc_per_cl2_;
+  a.block<2, 1>(2, cm2) = acc_per_cm2_;
   const Eigen::RowVector2d tr = structure_.theta_reference.transpose();
   const Eigen::RowVector2d hr = structure_.h_reference.transpose();
   for (std::size_t k = 0; k < lag_poles(); ++k) {

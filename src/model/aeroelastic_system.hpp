@@ -20,6 +20,7 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <stdexcept>
 #include <span>
 #include <vector>
 
@@ -71,6 +72,8 @@ class AeroelasticSystem final : public OdeSystem {
   void events(double tau, std::span<const double> y, std::span<double> g) override;
 
   // Layout
+  static constexpr std::size_t kMaxLagPoles = 2;  ///< ONERA 1, Jones 2
+  static constexpr std::size_t kMaxStateSize = 4 + 3 * kMaxLagPoles + 4;
   [[nodiscard]] std::size_t lag_poles() const { return lag_.pole_count(); }
   [[nodiscard]] std::size_t index_q(int i) const { return static_cast<std::size_t>(i); }
   [[nodiscard]] std::size_t index_rate(int i) const { return 2 + static_cast<std::size_t>(i); }
@@ -81,7 +84,10 @@ class AeroelasticSystem final : public OdeSystem {
 
   // Region of the static deviation held by the right-hand side.
   [[nodiscard]] int region() const { return region_; }
-  void set_region(int region) { region_ = region; }
+  void set_region(int region) {
+    region_ = region;
+    segment_ = deviation_.segment(region);
+  }
   /// Region after an event of the node functions crossed in `direction`.
   void update_region_after_event(int event, int direction, double alpha_ref);
 
@@ -144,6 +150,7 @@ class AeroelasticSystem final : public OdeSystem {
   double root_angle_ = 0.0, speed_ = 1.0, semi_chord_ = 1.0;
   std::size_t size_ = 0;
   int region_ = 0;
+  StaticDeviation::Segment segment_;  // of region_
   int section_mode_ = 0;
   double alpha_limit_ = 1.0, modal_limit_ = 1e3;
   Gust gust_;
@@ -155,6 +162,8 @@ class AeroelasticSystem final : public OdeSystem {
   Eigen::Vector2d g_int_;                // uniform-alpha load (steady) per rad
   Eigen::Vector2d s1_int_;               // apparent-mass load per uniform alpha'
   Eigen::Vector2d lift_nl_, moment_nl_;  // int H, 2 int Theta
+  Eigen::Matrix2d acc_per_q_, acc_per_v_;  // (M - M_a)^-1 times the loads per input
+  Eigen::Vector2d acc_per_alpha_u_, acc_per_alpha_u_rate_, acc_per_cl2_, acc_per_cm2_;
   mutable std::uint64_t rhs_calls_ = 0;
 };
 

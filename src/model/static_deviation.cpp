@@ -77,6 +77,10 @@ double StaticDeviation::moment(double alpha, int region) const {
   return evaluate(alpha, region, nodes_, moment_values_, moment_slopes_);
 }
 
+StaticDeviation::Segment StaticDeviation::segment(int region) const {
+  return {lift_slopes_[region], lift(0.0, region), moment_slopes_[region], moment(0.0, region)};
+}
+
 namespace {
 template <class F>
 double max_abs_on(const std::vector<double>& nodes, double alpha_max, F f) {

@@ -38,6 +38,13 @@ class StaticDeviation {
   [[nodiscard]] double lift_slope(int region) const { return lift_slopes_[region]; }
   [[nodiscard]] double moment_slope(int region) const { return moment_slopes_[region]; }
   [[nodiscard]] double lift(double alpha) const { return lift(alpha, region(alpha)); }
+
+  /// The branch of one region as straight lines, dCL = lift_slope alpha + lift_at_zero and
+  /// likewise dCM: what a right-hand side holding the region evaluates, without the lookup.
+  struct Segment {
+    double lift_slope = 0.0, lift_at_zero = 0.0, moment_slope = 0.0, moment_at_zero = 0.0;
+  };
+  [[nodiscard]] Segment segment(int region) const;
   [[nodiscard]] double moment(double alpha) const { return moment(alpha, region(alpha)); }
 
   /// Largest |dCL| and |dCM| for |alpha| <= alpha_max.
