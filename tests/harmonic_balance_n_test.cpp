@@ -120,5 +120,52 @@ TEST(HarmonicBalanceN, AnalyticJacobianEqualsCentralDifferences) {
   }
 }
 
+TEST(HarmonicBalanceN, AnalyticJacobianEqualsComplexSteps) {
+  // The multiplication-operator Jacobian (the AFT's pointwise derivatives turned into
+  // Galerkin matrices through product-to-sum identities) against complex steps through the
+  // whole sampled residual, which are exact to rounding: the two may differ by rounding only,
+  // ~1e-13 of the largest entry, for N = 1 (the smallest basis) to 8, on and off the solution.
+  const ModelDefinition d = testing::stall_flutter_wing(8.0);
+  for (const int harmonics : {1, 4, 8}) {
+    HbnOptions options;
+    options.harmonics = harmonics;
+    const HarmonicBalanceN hbn(d, 12.0, options);
+    const HbnResult r = hbn.solve(hbn.guess_from_report(Hb1State{0.59, 0.11, 0.3, -0.1, 0.03, 0.0, 0.124, 0.0}));
+    ASSERT_TRUE(r.converged()) << r.FullReport();
+    for (const double factor : {1.0, 1.03}) {
+      const Eigen::VectorXd v = factor * hbn.pack_unknowns(r.solution);
+      const double b_over_u = d.semi_chord_m() / 12.0;
+      const Eigen::MatrixXd analytic = hbn.jacobian(v, b_over_u);
+      const Eigen::MatrixXd reference = hbn.complex_step_jacobian(v, b_over_u);
+      const double scale = reference.cwiseAbs().maxCoeff();
+      EXPECT_LT((analytic - reference).cwiseAbs().maxCoeff(), 1e-12 * scale)
+          << "N = " << harmonics << ", factor " << factor;
+    }
+  }
+}
+
+TEST(HarmonicBalanceN, SpeedColumnEqualsCentralDifferences) {
+  // d f / d U enters through b / U in the structure rows only; central differences with step
+  // 1e-4 U: truncation ~1e-8 relative, round-off ~1e-12.
+  const ModelDefinition d = testing::stall_flutter_wing(8.0);
+  const HarmonicBalanceN hbn(d, 12.0, HbnOptions{});
+  const HbnResult r = hbn.solve(hbn.guess_from_report(Hb1State{0.59, 0.11, 0.3, -0.1, 0.03, 0.0, 0.124, 0.0}));
+  ASSERT_TRUE(r.converged());
+  const Eigen::VectorXd v = hbn.pack_unknowns(r.solution);
+  Eigen::VectorXd y(v.size() + 1), f, fp, fm;
+  y << v, 12.0;
+  Eigen::MatrixXd jac;
+  hbn.residual_with_speed(y, f, &jac);
+  const double h = 1e-4 * 12.0;
+  y[v.size()] = 12.0 + h;
+  hbn.residual_with_speed(y, fp, nullptr);
+  y[v.size()] = 12.0 - h;
+  hbn.residual_with_speed(y, fm, nullptr);
+  const Eigen::VectorXd fd = (fp - fm) / (2.0 * h);
+  const Eigen::VectorXd column = jac.col(v.size());
+  EXPECT_LT((fd - column).cwiseAbs().maxCoeff(), 1e-7 * column.cwiseAbs().maxCoeff());
+  EXPECT_GT(column.cwiseAbs().maxCoeff(), 0.0);
+}
+
 }  // namespace
 }  // namespace stallflutter

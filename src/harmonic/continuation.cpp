@@ -15,7 +15,7 @@ Eigen::VectorXd tangent_at(const Eigen::MatrixXd& jacobian_scaled, const Eigen::
   a.row(n) = previous.transpose();
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + 1);
   rhs[n] = 1.0;
-  Eigen::VectorXd t = a.fullPivLu().solve(rhs);
+  Eigen::VectorXd t = a.partialPivLu().solve(rhs);  // bordered by the previous tangent: regular at folds too
   t.normalize();
   return t;
 }
@@ -31,7 +31,9 @@ ContinuationResult continue_branch(const BranchResidual& residual, const Eigen::
   Eigen::VectorXd f;
   Eigen::MatrixXd jac;
 
-  // Newton on [F(y); t . (z - z_pred)] = 0 from y; returns the iterations, or -1.
+  // Newton on [F(y); t . (z - z_pred)] = 0 from y; returns the iterations, or -1. On
+  // convergence jac holds dF/dy at the last iterate, within the tolerance of y: the next
+  // tangent is taken from it rather than from one more evaluation.
   auto correct = [&](Eigen::VectorXd& y, const Eigen::VectorXd& z_pred, const Eigen::VectorXd& t) {
     for (int it = 0; it < options.max_corrector_iterations; ++it) {
       residual(y, f, &jac);
@@ -48,7 +50,7 @@ ContinuationResult continue_branch(const BranchResidual& residual, const Eigen::
       y += (dz.array() * s).matrix();
       if (f.cwiseAbs().maxCoeff() <= options.tolerance && dz.cwiseAbs().maxCoeff() <= options.tolerance) return it + 1;
     }
-    residual(y, f, nullptr);
+    residual(y, f, &jac);
     return f.cwiseAbs().maxCoeff() <= 10.0 * options.tolerance ? options.max_corrector_iterations : -1;
   };
 
@@ -63,7 +65,6 @@ ContinuationResult continue_branch(const BranchResidual& residual, const Eigen::
       return out;
     }
   }
-  residual(y, f, &jac);
   t = tangent_at(jac * scale.asDiagonal(), t);
   ContinuationPoint first{y, t, 0.0, 0, false, 0.0};
   if (stability) first.stable = stability(y, first.stability_measure);
@@ -84,7 +85,6 @@ ContinuationResult continue_branch(const BranchResidual& residual, const Eigen::
       }
       continue;
     }
-    residual(y_new, f, &jac);
     const Eigen::VectorXd t_new = tangent_at(jac * scale.asDiagonal(), last.tangent);
     ContinuationPoint p{y_new, t_new, last.arclength + h, iterations, false, 0.0};
     if (stability) p.stable = stability(y_new, p.stability_measure);

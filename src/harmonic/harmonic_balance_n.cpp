@@ -21,6 +21,20 @@ double real_part(const Complex& x) { return x.real(); }
 
 template <class T>
 using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+template <class T>
+using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+
+// d/dpsi on the coefficients: a cos(n psi) + b sin(n psi) -> n b cos(n psi) - n a sin(n psi).
+template <class T>
+Vector<T> differentiate(const Vector<T>& x) {
+  Vector<T> y(x.size());
+  y[0] = T(0.0);
+  for (Eigen::Index n = 1; 2 * n < x.size(); ++n) {
+    y[2 * n - 1] = static_cast<double>(n) * x[2 * n];
+    y[2 * n] = -static_cast<double>(n) * x[2 * n - 1];
+  }
+  return y;
+}
 }  // namespace
 
 HbnSolution HbnSolution::resized(int n) const {
@@ -69,6 +83,24 @@ HarmonicBalanceN::HarmonicBalanceN(const ModelDefinition& definition, double spe
       projection_(2 * n, j) = 2.0 * s / samples_;
     }
   }
+  // Mean products with cos(m psi), sin(m psi) up to m = 2N (multiplication_operator).
+  products_.resize(4 * n_ + 1, samples_);
+  for (int j = 0; j < samples_; ++j) {
+    const double psi = 2.0 * std::numbers::pi * j / samples_;
+    products_(0, j) = 1.0 / samples_;
+    for (int m = 1; m <= 2 * n_; ++m) {
+      products_(2 * m - 1, j) = std::cos(m * psi) / samples_;
+      products_(2 * m, j) = std::sin(m * psi) / samples_;
+    }
+  }
+  // d/dpsi of a cos(n psi) + b sin(n psi) has the coefficients (n b, -n a).
+  d1_ = Eigen::MatrixXd::Zero(width_, width_);
+  d2_ = Eigen::MatrixXd::Zero(width_, width_);
+  for (int n = 1; n <= n_; ++n) {
+    d1_(2 * n - 1, 2 * n) = n;
+    d1_(2 * n, 2 * n - 1) = -n;
+    d2_(2 * n - 1, 2 * n - 1) = d2_(2 * n, 2 * n) = -n * n;
+  }
   e0c_ = e0_.cast<Complex>();
   e1c_ = e1_.cast<Complex>();
   e2c_ = e2_.cast<Complex>();
@@ -108,21 +140,18 @@ void HarmonicBalanceN::evaluate(const Vector<T>& v, Vector<T>& r) const {
   evaluate_at(v, T(system_.seconds_per_tau()), r);
 }
 
-template <class T>
-void HarmonicBalanceN::evaluate_at(const Vector<T>& v, const T& b_over_u, Vector<T>& r) const {
+template <class T, class V>
+void HarmonicBalanceN::structure_residual(const V& v, const T& omega, const T& b_over_u, Vector<T>& r) const {
   const Eigen::Index w = width_;
-  r.resize(4 * w);
-  const T omega = v[w + 1];
-  Vector<T> q1 = v.segment(0, w), q2 = v.segment(w, w);
+  r.resize(2 * w);
+  Vector<T> q1 = v.segment(0, w).template cast<T>(), q2 = v.segment(w, w).template cast<T>();
   q2[1] = T(0.0);
-  const Vector<T> cl2 = v.segment(2 * w, w), cm2 = v.segment(3 * w, w);
+  const Vector<T> cl2 = v.segment(2 * w, w).template cast<T>(), cm2 = v.segment(3 * w, w).template cast<T>();
   const Vector<T>* q[2] = {&q1, &q2};
   const StructuralModel& s = system_.structure();
   const Eigen::Vector2d& hl = system_.stall_lift_vector();
   const Eigen::Vector2d& hm = system_.stall_moment_vector();
   const Eigen::Matrix2d& gt = system_.static_aero_stiffness();
-
-  // Structure, harmonic by harmonic.
   for (int i = 0; i < 2; ++i) {
     T mean = -system_.static_aero_forcing()[i] * definition_.root_angle_rad - hl[i] * cl2[0] - hm[i] * cm2[0];
     for (int j = 0; j < 2; ++j) {
@@ -145,24 +174,40 @@ void HarmonicBalanceN::evaluate_at(const Vector<T>& v, const T& b_over_u, Vector
       r[i * w + 2 * n] = fs;
     }
   }
+}
 
-  // Stall parts by AFT.
-  const auto& e0 = basis<T>(0);
-  const auto& e1 = basis<T>(1);
-  const auto& e2 = basis<T>(2);
-  const Vector<T> q1v = e0 * q1, q2v = e0 * q2;
-  const Vector<T> q1r = omega * (e1 * q1), q2r = omega * (e1 * q2);
-  const Vector<T> q1a = omega * omega * (e2 * q1), q2a = omega * omega * (e2 * q2);
+template <class T>
+void HarmonicBalanceN::evaluate_at(const Vector<T>& v, const T& b_over_u, Vector<T>& r) const {
+  const Eigen::Index w = width_;
+  r.resize(4 * w);
+  const T omega = v[w + 1];
+  Vector<T> q1 = v.segment(0, w), q2 = v.segment(w, w);
+  q2[1] = T(0.0);
+  const Vector<T> cl2 = v.segment(2 * w, w), cm2 = v.segment(3 * w, w);
+  const StructuralModel& s = system_.structure();
+
+  // Structure, harmonic by harmonic.
+  Vector<T> structure;
+  structure_residual(v, omega, b_over_u, structure);
+  r.head(2 * w) = structure;
+
+  // Stall parts by AFT. Derivatives are taken on the coefficients, and every sampled signal
+  // comes from one product with the basis: alpha = root + tr.q - hr.q', alpha', Cz2, Cz2'.
   const Eigen::Vector2d& tr = s.theta_reference;
   const Eigen::Vector2d& hr = s.h_reference;
-  const Vector<T> alpha = Vector<T>::Constant(samples_, T(definition_.root_angle_rad)) + tr[0] * q1v +
-                          tr[1] * q2v - hr[0] * q1r - hr[1] * q2r;
-  const Vector<T> alpha_rate = tr[0] * q1r + tr[1] * q2r - hr[0] * q1a - hr[1] * q2a;
+  const Vector<T> tq = tr[0] * q1 + tr[1] * q2, hq = hr[0] * q1 + hr[1] * q2;
+  const Vector<T> dhq = differentiate(hq);
+  Matrix<T> coefficients(w, 6);
+  coefficients << tq - omega * dhq, omega * differentiate(tq) - omega * omega * differentiate(dhq), cl2,
+      omega * differentiate(cl2), cm2, omega * differentiate(cm2);
+  const Matrix<T> sampled = basis<T>(0) * coefficients;
+  const Vector<T> alpha = sampled.col(0).array() + T(definition_.root_angle_rad);
+  const auto alpha_rate = sampled.col(1);
   const StaticDeviation& dev = system_.deviation();
   const OneraStallCoefficients& st = system_.stall();
   for (int load = 0; load < 2; ++load) {
     const Vector<T>& c = load == 0 ? cl2 : cm2;
-    const Vector<T> cv = e0 * c, cr = omega * (e1 * c), ca = omega * omega * (e2 * c);
+    const auto cv = sampled.col(2 + 2 * load), cr = sampled.col(3 + 2 * load);
     Vector<T> dc(samples_), slope(samples_);
     for (int j = 0; j < samples_; ++j) {
       const double a_re = real_part(alpha[j]);
@@ -181,10 +226,56 @@ void HarmonicBalanceN::evaluate_at(const Vector<T>& v, const T& b_over_u, Vector
       const T root = st.r20 + st.r22 * d2;
       const T r2 = root * root;
       const T r3 = (st.r30 + st.r32 * d2) * r2;
-      residual[j] = ca[j] + r1 * cr[j] + r2 * (cv[j] + dc[j]) + r3 * slope[j] * alpha_rate[j];
+      residual[j] = r1 * cr[j] + r2 * (cv[j] + dc[j]) + r3 * slope[j] * alpha_rate[j];
     }
-    r.segment((2 + load) * w, w) = basis<T>(3) * residual;
+    // Cz2'' is linear: projected exactly without sampling (P E0 = I for M > 2N).
+    r.segment((2 + load) * w, w) = basis<T>(3) * residual + omega * omega * differentiate(differentiate(c));
   }
+}
+
+Eigen::MatrixXd HarmonicBalanceN::multiplication_operator(const Eigen::VectorXd& spectrum) const {
+  // T(a, b) = c_a mean_j(d_j phi_a(psi_j) phi_b(psi_j)), c_0 = 1, else 2: the product of two
+  // basis functions is a sum of two of order up to 2N, so T follows from d's mean products
+  // with cos(m psi) and sin(m psi), m <= 2N (products_ d), exactly (no use of orthogonality).
+  auto cos_mean = [&](int m) { return m == 0 ? spectrum[0] : spectrum[2 * std::abs(m) - 1]; };
+  auto sin_mean = [&](int m) { return m == 0 ? 0.0 : m > 0 ? spectrum[2 * m] : -spectrum[-2 * m]; };
+  Eigen::MatrixXd t(width_, width_);
+  for (int a = 0; a < width_; ++a) {
+    const int k = (a + 1) / 2;
+    const bool a_sine = a > 0 && a % 2 == 0;
+    for (int b = 0; b < width_; ++b) {
+      const int l = (b + 1) / 2;
+      const bool b_sine = b > 0 && b % 2 == 0;
+      double mean;
+      if (a == 0 || b == 0) {  // a constant factor: one function of order k + l
+        mean = (a_sine || b_sine) ? sin_mean(k + l) : cos_mean(k + l);
+      } else if (!a_sine && !b_sine) {
+        mean = 0.5 * (cos_mean(k - l) + cos_mean(k + l));
+      } else if (a_sine && b_sine) {
+        mean = 0.5 * (cos_mean(k - l) - cos_mean(k + l));
+      } else if (a_sine) {  // sin k cos l
+        mean = 0.5 * (sin_mean(k + l) + sin_mean(k - l));
+      } else {  // cos k sin l
+        mean = 0.5 * (sin_mean(k + l) - sin_mean(k - l));
+      }
+      t(a, b) = (a == 0 ? 1.0 : 2.0) * mean;
+    }
+  }
+  return t;
+}
+
+Eigen::MatrixXd HarmonicBalanceN::complex_step_jacobian(const Eigen::VectorXd& v, double b_over_u) const {
+  const Eigen::Index m = 4 * width_;
+  Eigen::MatrixXd jac(m, m);
+  const double h = 1e-30;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    Vector<Complex> vc = v.cast<Complex>();
+    vc[k] += Complex(0.0, h);
+    Vector<Complex> fc;
+    evaluate_at<Complex>(vc, Complex(b_over_u), fc);
+    jac.col(k) = fc.imag() / h;
+  }
+  return jac;
 }
 
 Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_over_u) const {
@@ -192,17 +283,8 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
   Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, m);
   const Eigen::Index omega_slot = w + 1;
   const double h = 1e-30;
-  auto complex_step_column = [&](Eigen::Index k) {
-    Vector<Complex> vc = v.cast<Complex>();
-    vc[k] += Complex(0.0, h);
-    Vector<Complex> fc;
-    evaluate_at<Complex>(vc, Complex(b_over_u), fc);
-    for (Eigen::Index i = 0; i < m; ++i) jac(i, k) = fc[i].imag() / h;
-  };
-  if (options_.frozen_coefficients) {
-    for (Eigen::Index k = 0; k < m; ++k) complex_step_column(k);
-    return jac;
-  }
+  // The frozen law's mean deviation couples every sample: complex step, column by column.
+  if (options_.frozen_coefficients) return complex_step_jacobian(v, b_over_u);
   const double omega = v[omega_slot];
   Eigen::VectorXd q1 = v.segment(0, w), q2 = v.segment(w, w);
   q2[1] = 0.0;
@@ -235,21 +317,31 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
     }
   }
 
-  // Stall parts: R_j = Cz2'' + r1 Cz2' + r2 (Cz2 + dCz) + r3 s alpha', sampled, projected.
-  const Eigen::VectorXd q1v = e0_ * q1, q2v = e0_ * q2;
-  const Eigen::VectorXd q1r = omega * (e1_ * q1), q2r = omega * (e1_ * q2);
-  const Eigen::VectorXd q1a = omega * omega * (e2_ * q1), q2a = omega * omega * (e2_ * q2);
+  // Stall parts: R_j = Cz2'' + r1 Cz2' + r2 (Cz2 + dCz) + r3 s alpha', sampled and projected.
+  // With E1 = E0 D1 and E2 = E0 D1^2 (D1 differentiates coefficients), each block is a
+  // multiplication operator T(pointwise derivative) times a polynomial in D1.
+  // The sampled signals from one product with the basis, derivatives on the coefficients:
+  // alpha, alpha' and their derivatives in omega; Cz2 and dCz2/dpsi of both loads.
   const Eigen::Vector2d& tr = s.theta_reference;
   const Eigen::Vector2d& hr = s.h_reference;
-  const Eigen::VectorXd alpha = Eigen::VectorXd::Constant(samples_, definition_.root_angle_rad) + tr[0] * q1v +
-                                tr[1] * q2v - hr[0] * q1r - hr[1] * q2r;
-  const Eigen::VectorXd alpha_rate = tr[0] * q1r + tr[1] * q2r - hr[0] * q1a - hr[1] * q2a;
+  const Eigen::VectorXd tq = tr[0] * q1 + tr[1] * q2, hq = hr[0] * q1 + hr[1] * q2;
+  const Eigen::VectorXd dtq = differentiate(tq), dhq = differentiate(hq), ddhq = differentiate(dhq);
+  const Eigen::VectorXd cl2 = v.segment(2 * w, w), cm2 = v.segment(3 * w, w);
+  Eigen::MatrixXd coefficients(w, 8);
+  coefficients << tq - omega * dhq, omega * dtq - omega * omega * ddhq, -dhq, dtq - 2.0 * omega * ddhq, cl2,
+      differentiate(cl2), cm2, differentiate(cm2);
+  const Eigen::MatrixXd sampled = e0_ * coefficients;
+  const Eigen::VectorXd alpha = sampled.col(0).array() + definition_.root_angle_rad;
+  const auto alpha_rate = sampled.col(1), alpha_per_omega = sampled.col(2), rate_per_omega = sampled.col(3);
+  const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(w, w);
   const StaticDeviation& dev = system_.deviation();
   const OneraStallCoefficients& st = system_.stall();
+  // Pointwise, per sample: r1, r2, dR/dalpha, dR/dalpha', dR/domega (at fixed coefficients).
+  enum Column { kR1, kR2, kAlpha, kRate, kOmega };
+  Eigen::MatrixXd pointwise(samples_, 5);
   for (int load = 0; load < 2; ++load) {
     const Eigen::VectorXd c = v.segment((2 + load) * w, w);
-    const Eigen::VectorXd cv = e0_ * c, c1 = e1_ * c;
-    Eigen::VectorXd d_alpha(samples_), d_rate(samples_), r1v(samples_), r2v(samples_);
+    const auto cv = sampled.col(4 + 2 * load), c1 = sampled.col(5 + 2 * load);
     for (int j = 0; j < samples_; ++j) {
       const int region = dev.region(alpha[j]);
       const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
@@ -257,41 +349,52 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
       const double d2 = d * d, root = st.r20 + st.r22 * d2;
       const double r1 = st.r10 + st.r12 * d2, r2 = root * root, r3c = st.r30 + st.r32 * d2, r3 = r3c * r2;
       const double dr1 = 2.0 * st.r12 * d, dr2 = 4.0 * st.r22 * d * root, dr3 = 2.0 * st.r32 * d * r2 + r3c * dr2;
-      const double cr = omega * c1[j];
-      d_alpha[j] = (dr1 * cr + dr2 * (cv[j] + d) + r2 + dr3 * sl * alpha_rate[j]) * sl;
-      d_rate[j] = r3 * sl;
-      r1v[j] = r1;
-      r2v[j] = r2;
+      const double d_alpha = (dr1 * omega * c1[j] + dr2 * (cv[j] + d) + r2 + dr3 * sl * alpha_rate[j]) * sl;
+      const double d_rate = r3 * sl;
+      pointwise(j, kR1) = r1;
+      pointwise(j, kR2) = r2;
+      pointwise(j, kAlpha) = d_alpha;
+      pointwise(j, kRate) = d_rate;
+      pointwise(j, kOmega) = r1 * c1[j] + d_alpha * alpha_per_omega[j] + d_rate * rate_per_omega[j];
     }
+    const Eigen::MatrixXd means = products_ * pointwise;  // one pass over the samples
     const Eigen::Index rows = (2 + load) * w;
-    // d/d(Cz2 coefficients): omega^2 E2 + r1 omega E1 + r2 E0.
-    const Eigen::MatrixXd dc = omega * omega * e2_ + omega * (r1v.asDiagonal() * e1_) + r2v.asDiagonal() * e0_;
-    jac.block(rows, (2 + load) * w, w, w) = projection_ * dc;
-    // d/d(q_i coefficients) through alpha and alpha'.
+    jac.block(rows, (2 + load) * w, w, w) = omega * omega * d2_ +
+                                            omega * (multiplication_operator(means.col(kR1)) * d1_) +
+                                            multiplication_operator(means.col(kR2));
+    const Eigen::MatrixXd t_alpha = multiplication_operator(means.col(kAlpha));
+    const Eigen::MatrixXd t_rate = multiplication_operator(means.col(kRate));
     for (int i = 0; i < 2; ++i) {
-      const Eigen::MatrixXd da = tr[i] * e0_ - hr[i] * omega * e1_;
-      const Eigen::MatrixXd dr = tr[i] * omega * e1_ - hr[i] * omega * omega * e2_;
-      jac.block(rows, i * w, w, w) = projection_ * (d_alpha.asDiagonal() * da + d_rate.asDiagonal() * dr);
+      jac.block(rows, i * w, w, w) = t_alpha * (tr[i] * identity - hr[i] * omega * d1_) +
+                                     t_rate * (tr[i] * omega * d1_ - hr[i] * omega * omega * d2_);
     }
+    // q2's a1 is fixed: its column is the frequency's.
+    // The projection's coefficients are the first 2N + 1 means, doubled but for the mean.
+    Eigen::VectorXd column = 2.0 * means.col(kOmega).head(w);
+    column[0] *= 0.5;
+    jac.col(omega_slot).segment(rows, w) = column + 2.0 * omega * (d2_ * c);
   }
-  // q2's a1 is fixed: its column is the frequency's, by complex step (omega enters every block).
-  complex_step_column(omega_slot);
+  // The frequency column's structure rows: a complex step of the (cheap) structure residual.
+  Vector<Complex> structure;
+  structure_residual(v, Complex(omega, h), Complex(b_over_u), structure);
+  jac.col(omega_slot).head(2 * w) = structure.imag() / h;
   return jac;
 }
 
 void HarmonicBalanceN::residual_with_speed(const Eigen::VectorXd& y, Eigen::VectorXd& f, Eigen::MatrixXd* jacobian) const {
-  // y = (unknowns, U); the model depends on U only through b / U in K and D.
+  // y = (unknowns, U); the model depends on U only through b / U in K and D, i.e. in the
+  // structure rows.
   const Eigen::Index m = 4 * width_;
   const double b = definition_.semi_chord_m();
   evaluate_at<double>(y.head(m), b / y[m], f);
   if (jacobian == nullptr) return;
   jacobian->resize(m, m + 1);
   jacobian->leftCols(m) = this->jacobian(y.head(m), b / y[m]);
-  // The speed enters through b / U in K and D only: one complex step.
   const double h = 1e-30;
-  Vector<Complex> fc;
-  evaluate_at<Complex>(y.head(m).cast<Complex>(), Complex(b) / Complex(y[m], h), fc);
-  for (Eigen::Index i = 0; i < m; ++i) (*jacobian)(i, m) = fc[i].imag() / h;
+  Vector<Complex> structure;
+  structure_residual(y.head(m), Complex(y[width_ + 1]), Complex(b) / Complex(y[m], h), structure);
+  jacobian->col(m).setZero();
+  jacobian->col(m).head(2 * width_) = structure.imag() / h;
 }
 
 Eigen::VectorXd HarmonicBalanceN::pack_unknowns(const HbnSolution& x) const { return pack(x.resized(n_)); }
@@ -302,6 +405,15 @@ Eigen::VectorXd HarmonicBalanceN::residual(const HbnSolution& x) const {
   Eigen::VectorXd r;
   evaluate<double>(pack(x.resized(n_)), r);
   return r;
+}
+
+FourierCoefficients HarmonicBalanceN::alpha_coefficients(const HbnSolution& x) const {
+  const HbnSolution y = x.resized(n_);
+  const Eigen::Vector2d& tr = system_.structure().theta_reference;
+  const Eigen::Vector2d& hr = system_.structure().h_reference;
+  FourierCoefficients a = tr[0] * y.q1 + tr[1] * y.q2 - y.omega * differentiate<double>(hr[0] * y.q1 + hr[1] * y.q2);
+  a[0] += definition_.root_angle_rad;
+  return a;
 }
 
 std::vector<double> HarmonicBalanceN::alpha_samples(const HbnSolution& x) const {
@@ -556,8 +668,7 @@ void HarmonicBalanceN::describe(HbnResult& r) const {
   r.frequency_hz = x.omega / system_.seconds_per_tau() / (2.0 * std::numbers::pi);
   r.q1_amplitude = x.first_harmonic(x.q1);
   r.q2_amplitude = x.first_harmonic(x.q2);
-  const std::vector<double> a = alpha_samples(x);
-  const Eigen::VectorXd h = projection_ * Eigen::Map<const Eigen::VectorXd>(a.data(), samples_);
+  const FourierCoefficients h = alpha_coefficients(x);
   r.alpha_mean_deg = h[0] * kDeg;
   r.alpha_amplitude_deg = std::hypot(h[1], h[2]) * kDeg;
 }

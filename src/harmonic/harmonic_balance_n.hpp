@@ -93,12 +93,19 @@ class HarmonicBalanceN {
   [[nodiscard]] Eigen::VectorXd pack_unknowns(const HbnSolution& x) const;
   [[nodiscard]] HbnSolution unpack_unknowns(const Eigen::VectorXd& v) const;
   /// The Jacobian d r / d v of pack_unknowns' v (4 W x 4 W) for b / U: analytic through the AFT (the
-  /// pointwise derivatives of the stall residual, sampled and projected), except the frequency
-  /// column, by complex step. The frozen-coefficient variant couples every sample through the
-  /// mean deviation; it is differentiated by complex step column by column instead.
+  /// pointwise derivatives of the stall residual, sampled, as multiplication operators built
+  /// from their mean products with the harmonics up to 2N: O(M N) work, not O(M W^2)); the
+  /// frequency column's structure rows by a complex step of the structure residual alone. The
+  /// frozen-coefficient variant couples every sample through the mean deviation; it is
+  /// differentiated by complex step column by column instead.
   [[nodiscard]] Eigen::MatrixXd jacobian(const Eigen::VectorXd& v, double b_over_u) const;
+  /// The same Jacobian by complex steps through the whole residual, column by column: exact to
+  /// rounding, 4 W complex evaluations (the frozen law's Jacobian; a reference for tests).
+  [[nodiscard]] Eigen::MatrixXd complex_step_jacobian(const Eigen::VectorXd& v, double b_over_u) const;
 
 
+  /// The Fourier coefficients of alpha_ref at the solution (linear in the modal ones: exact).
+  [[nodiscard]] FourierCoefficients alpha_coefficients(const HbnSolution& x) const;
   /// Samples of alpha_ref over one period at the solution (for reports and tests).
   [[nodiscard]] std::vector<double> alpha_samples(const HbnSolution& x) const;
 
@@ -117,6 +124,13 @@ class HarmonicBalanceN {
  private:
   template <class T>
   void evaluate(const Eigen::Matrix<T, Eigen::Dynamic, 1>& unknowns, Eigen::Matrix<T, Eigen::Dynamic, 1>& r) const;
+  /// The structure rows of the residual (2 (2N + 1)), for any scalar (complex steps in omega, b / U).
+  template <class T, class V>
+  void structure_residual(const V& unknowns, const T& omega, const T& b_over_u,
+                          Eigen::Matrix<T, Eigen::Dynamic, 1>& r) const;
+  /// The Galerkin matrix of multiplying by a sampled function d, P diag(d) E0 (2N + 1 square),
+  /// from d's mean products with the harmonics up to 2N, products_ d.
+  [[nodiscard]] Eigen::MatrixXd multiplication_operator(const Eigen::VectorXd& means) const;
   template <class T>
   void evaluate_at(const Eigen::Matrix<T, Eigen::Dynamic, 1>& unknowns, const T& b_over_u,
                    Eigen::Matrix<T, Eigen::Dynamic, 1>& r) const;
@@ -131,6 +145,8 @@ class HarmonicBalanceN {
   HbnOptions options_;
   int n_ = 0, width_ = 0, samples_ = 0;
   Eigen::MatrixXd e0_, e1_, e2_, projection_;  // basis samples (value, d/dpsi, d2/dpsi2), DFT
+  Eigen::MatrixXd products_;                   // mean products with cos, sin of order <= 2N
+  Eigen::MatrixXd d1_, d2_;                    // d/dpsi and d2/dpsi2 on the coefficients
   Eigen::MatrixXcd e0c_, e1c_, e2c_, projection_c_;  // the same, complex, for the complex step
   template <class T>
   [[nodiscard]] const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& basis(int which) const;

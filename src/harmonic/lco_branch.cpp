@@ -48,22 +48,14 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
     const double u = p.y[p.y.size() - 1];
     HbnResult r;
     r.solution = hbn.unpack_unknowns(p.y.head(p.y.size() - 1));
-    const HarmonicBalanceN at_speed(definition, u, hb_options);
     LcoBranchPoint b;
     b.speed_m_s = u;
     b.frequency_hz = r.solution.omega * u / definition.semi_chord_m() / (2.0 * std::numbers::pi);
     b.q2_amplitude = r.solution.first_harmonic(r.solution.q2);
-    const std::vector<double> alpha = at_speed.alpha_samples(r.solution);
-    double mean = 0.0, c1 = 0.0, s1 = 0.0;
-    for (std::size_t j = 0; j < alpha.size(); ++j) {
-      const double psi = 2.0 * std::numbers::pi * static_cast<double>(j) / static_cast<double>(alpha.size());
-      mean += alpha[j];
-      c1 += 2.0 * alpha[j] * std::cos(psi);
-      s1 += 2.0 * alpha[j] * std::sin(psi);
-    }
-    const double n = static_cast<double>(alpha.size());
-    b.alpha_mean_deg = mean / n * 180.0 / std::numbers::pi;
-    b.alpha_amplitude_deg = std::hypot(c1, s1) / n * 180.0 / std::numbers::pi;
+    // alpha_ref's harmonics follow from the modal coefficients alone: hbn serves every speed.
+    const FourierCoefficients alpha = hbn.alpha_coefficients(r.solution);
+    b.alpha_mean_deg = alpha[0] * 180.0 / std::numbers::pi;
+    b.alpha_amplitude_deg = std::hypot(alpha[1], alpha[2]) * 180.0 / std::numbers::pi;
     b.stability_known = options.stability && std::isfinite(p.stability_measure);
     b.stable = p.stable;
     b.largest_multiplier = p.stability_measure;
