@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -31,6 +32,7 @@
 #include "model/prescribed_motion.hpp"
 #include "model/static_deviation.hpp"
 #include "output_files.hpp"
+#include "plots.hpp"
 
 namespace stallflutter {
 namespace {
@@ -107,6 +109,33 @@ double deviation_reach(const AerodynamicsDefinition& aero, double lo, double hi)
   return std::max(max_abs_deviation(d, lo, hi, false), max_abs_deviation(d, lo, hi, true));
 }
 
+/// The case's name, or its file if it has none (the title of a plot).
+std::string case_title(const Case& c) { return c.model.name.empty() ? c.source_path : c.model.name; }
+
+/// The static polar of `aero`, CL = a0 alpha - dCL and CM = a0_M alpha - dCM, over alpha from
+/// `lo` to `hi` (rad) widened by 5 % of the range (at least 0.5 deg) each side, its nodes
+/// included: the curve a loop tends to as the reduced frequency goes to zero.
+LoadCurve static_polar_curve(const AerodynamicsDefinition& aero, double lo, double hi) {
+  const StaticDeviation d = make_static_deviation(aero);
+  const double pad = std::max(0.05 * (hi - lo), 0.5 * kRadPerDeg);
+  lo -= pad;
+  hi += pad;
+  constexpr int kSamples = 240;
+  std::vector<double> alpha;
+  for (int i = 0; i <= kSamples; ++i) alpha.push_back(lo + (hi - lo) * i / kSamples);
+  for (const double node : d.nodes()) {
+    if (node > lo && node < hi) alpha.push_back(node);
+  }
+  std::sort(alpha.begin(), alpha.end());
+  LoadCurve polar;
+  for (const double a : alpha) {
+    polar.alpha_deg.push_back(a * kDegPerRad);
+    polar.cl.push_back(aero.lift.a0 * a - d.lift(a));
+    polar.cm.push_back(aero.moment.a0 * a - d.moment(a));
+  }
+  return polar;
+}
+
 // ------------------------------------------------------------------------------------------
 // loop
 
@@ -123,6 +152,7 @@ struct LoopArguments {
   bool allow_unstable_aero = false;
   std::string model = "time-domain";
   FileOption out{"--out", "FILE.csv", {}};
+  std::string plot;
 };
 
 std::string inadmissible_message(const OneraStallCoefficients& s, double dc_max, double lo, double hi) {
@@ -168,6 +198,7 @@ int run_loop(const LoopArguments& a) {
                                  c.source_path));
   }
   a.out.check();
+  if (!a.plot.empty()) check_plot_target("--plot", a.plot);
 
   PrescribedMotion motion;
   motion.theta_mean_rad = *mean * kRadPerDeg;
@@ -266,6 +297,22 @@ int run_loop(const LoopArguments& a) {
                          csv_number(s.cm2)});
     }
   });
+
+  if (!a.plot.empty()) {
+    HysteresisLoop drawn;
+    drawn.label = fmt::format("k = {:.4g}, alpha = {:.4g} +- {:.4g} deg", k, alpha.mean * kDegPerRad,
+                              alpha.amplitude() * kDegPerRad);
+    for (const LoopSample& s : loop.samples) drawn.loads.alpha_deg.push_back(s.alpha_rad * kDegPerRad);
+    drawn.loads.cl = cl;
+    drawn.loads.cm = cm;
+    HysteresisPlot plot;
+    plot.title = report ? fmt::format("{}: ONERA loads in prescribed motion, the report's closed form", case_title(c))
+                        : fmt::format("{}: ONERA loads in prescribed motion, the last of {} cycles (time domain)",
+                                      case_title(c), a.cycles);
+    plot.loops.push_back(std::move(drawn));
+    plot.static_polar = static_polar_curve(aero, lo, hi);
+    plot_hysteresis_loops(a.plot, plot);
+  }
 
   const HarmonicsFit hl = fit_loop_harmonics(phase, cl), hm = fit_loop_harmonics(phase, cm);
   std::cout << fmt::format("Loop              {}: pitch {} + {} sin(phi) deg about {} c{}, k = {}\n", c.source_path,
@@ -397,6 +444,7 @@ struct FitArguments {
   bool json = false;
   FileOption out{"--out", "FILE.toml", {}};
   FileOption loops_out{"--loops-out", "FILE.csv", {}};
+  std::string plot;
 };
 
 /// --motion FILE:A0:AV:K (FILE may itself contain ':'; the last three fields are the numbers).
@@ -781,6 +829,73 @@ Json fit_json(const FitSummary& s, const std::vector<PreparedLoop>& loops, const
   return j;
 }
 
+/// The fitted model's loop over a whole cycle (360 phases), its moment too if fitted; if it
+/// cannot be evaluated there, its loads at the measured points in the order of their phase.
+LoadCurve fitted_cycle(const AerodynamicsDefinition& fitted, const PreparedLoop& p, const LoopFit& fit, LoopModel model,
+                       bool moment) {
+  const AlphaHarmonic alpha = alpha_harmonic(p.observation.motion);
+  auto alpha_deg = [&](double phase) {
+    return (alpha.mean + alpha.sine * std::sin(phase) + alpha.cosine * std::cos(phase)) * kDegPerRad;
+  };
+  constexpr int kPhases = 360;
+  std::vector<double> phases;
+  for (int i = 0; i < kPhases; ++i) phases.push_back(kTwoPi * i / kPhases);
+  LoopEvaluationOptions options;
+  options.model = model;
+  options.moment = moment;
+  const LoopEvaluation e = evaluate_loop(fitted, p.observation.motion, phases, options);
+  LoadCurve curve;
+  if (e.ok) {
+    for (const double phase : phases) curve.alpha_deg.push_back(alpha_deg(phase));
+    curve.cl = e.cl;
+    if (moment) curve.cm = e.cm;
+    return curve;
+  }
+  std::vector<std::size_t> order(fit.cl.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+    return p.observation.phase_rad[i] < p.observation.phase_rad[j];
+  });
+  for (const std::size_t i : order) {
+    curve.alpha_deg.push_back(alpha_deg(p.observation.phase_rad[i]));
+    curve.cl.push_back(fit.cl[i]);
+    if (moment) curve.cm.push_back(fit.cm[i]);
+  }
+  return curve;
+}
+
+/// The figure of a converged fit: per loop the measured points and the fitted loop.
+FitPlot fit_plot(const Case& c, const FitSummary& s, const std::vector<PreparedLoop>& loops) {
+  AerodynamicsDefinition fitted = c.model.aero;
+  fitted.stall = s.coefficients;
+  const bool moment = s.moment_points > 0;
+  FitPlot plot;
+  plot.title = fmt::format("{}: ONERA stall coefficients fitted ({} model), RMS CL residual {:.3g}{}", case_title(c),
+                           to_string(s.model), s.rms_cl, moment ? fmt::format(", CM {:.3g}", s.rms_cm) : "");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    const PreparedLoop& p = loops[l];
+    const bool with_moment = moment && !p.observation.cm.empty();
+    FittedLoopSeries series;
+    series.label = fs::path(p.file.name).filename().string();
+    series.measured.alpha_deg = p.file.alpha_deg;
+    series.measured.cl = p.observation.cl;
+    if (with_moment) series.measured.cm = p.observation.cm;
+    series.fitted = fitted_cycle(fitted, p, s.loops[l], s.model, with_moment);
+    series.rms_cl = s.loops[l].rms_cl;
+    if (with_moment) series.rms_cm = s.loops[l].rms_cm;
+    for (const std::vector<double>* v : {&series.measured.alpha_deg, &series.fitted.alpha_deg}) {
+      for (const double a : *v) {
+        lo = std::min(lo, a * kRadPerDeg);
+        hi = std::max(hi, a * kRadPerDeg);
+      }
+    }
+    plot.loops.push_back(std::move(series));
+  }
+  if (lo <= hi) plot.static_polar = static_polar_curve(c.model.aero, lo, hi);
+  return plot;
+}
+
 int run_fit(const FitArguments& a) {
   FitOptions options;
   options.fitted = parse_fit_list(a.fit_list);
@@ -821,6 +936,7 @@ int run_fit(const FitArguments& a) {
   }
   a.out.check();
   a.loops_out.check();
+  if (!a.plot.empty()) check_plot_target("--plot", a.plot);
   std::vector<PreparedLoop> prepared;
   std::vector<LoopObservation> observations;
   for (const std::string& path : a.loops) {
@@ -889,6 +1005,7 @@ int run_fit(const FitArguments& a) {
         }
       }
     });
+    if (!a.plot.empty()) plot_fitted_loops(a.plot, fit_plot(c, s, prepared));
   }
 
   if (a.json) {
@@ -942,6 +1059,10 @@ Command add_loop(CLI::App& app) {
                   "frozen-coefficient closed form; break-point polar)")
       ->capture_default_str();
   cmd->add_option("--out", args->out.path, "The loop file to write")->type_name("FILE.csv")->required();
+  cmd->add_option("--plot", args->plot,
+                  "Draw the loop (CL and CM against alpha, with the static polar) with gnuplot into this PNG "
+                  "or SVG file")
+      ->type_name("FILE.png|FILE.svg");
   return {cmd, [args] { return run_loop(*args); }};
 }
 
@@ -1001,6 +1122,10 @@ Command add_fit(CLI::App& app) {
   cmd->add_flag("--json", args->json, "Print the result as one JSON object");
   args->out.add_to(*cmd, "Write the case with the fitted [aero.stall] (a complete case file for simulate)");
   args->loops_out.add_to(*cmd, "Write the measured and fitted loads at the measured points (CSV)");
+  cmd->add_option("--plot", args->plot,
+                  "Draw the measured points and the fitted loops (CL, and CM if fitted, against alpha) with "
+                  "gnuplot into this PNG or SVG file")
+      ->type_name("FILE.png|FILE.svg");
   return {cmd, [args] { return run_fit(*args); }};
 }
 

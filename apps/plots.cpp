@@ -5,8 +5,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -180,6 +182,135 @@ std::vector<std::pair<int, std::vector<BifurcationSeries::BranchPoint>>> stabili
 }
 
 std::string speed_note(const char* name, double u) { return fmt::format("{} {:.4g} m/s", name, u); }
+
+constexpr int kLift = 0, kMoment = 1;
+
+const std::vector<double>& load_of(const LoadCurve& c, int load) { return load == kLift ? c.cl : c.cm; }
+
+/// One entry of a key drawn apart from the curves: the style of its sample and its text.
+struct KeyEntry {
+  std::string style;  ///< e.g. "with lines lw 2 lc rgb '#0072b2'"
+  std::string title;
+};
+
+/// The two load panels, CL against alpha and CM against alpha: their plot clauses (untitled)
+/// and arrows, and the key they share.
+struct LoadPanels {
+  std::array<std::vector<std::string>, 2> curves;
+  std::array<std::string, 2> arrows;  ///< "set arrow" lines
+  std::vector<KeyEntry> key;
+  int key_group = 1;  ///< consecutive key entries kept in one column
+};
+
+/// Writes alpha and one load of `c`, the first point again at the end if `closed`.
+void write_load_curve(const fs::path& file, const fs::path& target, const LoadCurve& c, int load, bool closed) {
+  const std::vector<double>& v = load_of(c, load);
+  write_data(file, target, [&](std::ostream& os) {
+    for (std::size_t i = 0; i < v.size(); ++i) os << number(c.alpha_deg[i]) << ' ' << number(v[i]) << '\n';
+    if (closed && !v.empty()) os << number(c.alpha_deg.front()) << ' ' << number(v.front()) << '\n';
+  });
+}
+
+/// Arrow heads on a closed loop in the direction it is run through, where it crosses the middle
+/// of its alpha range on the upstroke and on the downstroke.
+std::string direction_arrows(const LoadCurve& c, int load, const std::string& colour) {
+  const std::vector<double>& v = load_of(c, load);
+  const std::size_t n = std::min(c.alpha_deg.size(), v.size());
+  if (n < 4) return {};
+  const auto [lo, hi] = std::minmax_element(c.alpha_deg.begin(), c.alpha_deg.begin() + static_cast<std::ptrdiff_t>(n));
+  const double middle = 0.5 * (*lo + *hi);
+  std::string arrows;
+  bool up = false, down = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = (i + 1) % n;
+    const double a = c.alpha_deg[i], b = c.alpha_deg[j];
+    const bool rising = a <= middle && b > middle, falling = a >= middle && b < middle;
+    if ((rising && up) || (falling && down) || !(rising || falling)) continue;
+    (rising ? up : down) = true;
+    if (!std::isfinite(v[i]) || !std::isfinite(v[j])) continue;
+    arrows += fmt::format(
+        "set arrow from {}, {} to {}, {} head filled size screen 0.016, 22 fixed lw 1.5 lc rgb '{}' front\n",
+        number(a), number(v[i]), number(b), number(v[j]), colour);
+  }
+  return arrows;
+}
+
+/// The static polar in both panels, a thin dashed grey line drawn behind the curves already
+/// added, its key entry after theirs.
+void add_static_polar(LoadPanels& panels, const TemporaryDirectory& dir, const fs::path& path, const LoadCurve& polar,
+                      bool moment) {
+  constexpr const char* kStyle = "lw 1.2 dt 2 lc rgb '#555555'";
+  for (const int load : {kLift, kMoment}) {
+    if (load == kMoment && (!moment || polar.cm.empty())) continue;
+    const fs::path file = dir.path() / fmt::format("static_polar_{}.dat", load);
+    write_load_curve(file, path, polar, load, false);
+    std::vector<std::string>& curves = panels.curves[load];
+    curves.insert(curves.begin(), fmt::format("{} using 1:2 with lines {} notitle", gp_quote(file.string()), kStyle));
+  }
+  panels.key.push_back({fmt::format("with lines {}", kStyle), "static polar"});
+}
+
+std::string plot_command(const std::vector<std::string>& curves) {
+  if (curves.empty()) return "plot [0:1] [0:1] NaN notitle\n";  // an empty frame
+  std::string p = "plot ";
+  for (std::size_t i = 0; i < curves.size(); ++i) p += (i == 0 ? "" : ", \\\n     ") + curves[i];
+  return p + "\n";
+}
+
+/// CL and CM against alpha side by side (CL alone without a moment) with their key in a strip
+/// below, rendered to `path`.
+void render_load_panels(const fs::path& path, const TemporaryDirectory& dir, const std::string& title,
+                        const LoadPanels& panels, bool moment) {
+  // The key: groups side by side, as many columns as the longest text allows (gnuplot makes
+  // them equally wide; about 9 px a character and 90 px for the sample), rows of about 22 px.
+  const int width = moment ? 1300 : 1000;
+  std::size_t longest = 0;
+  for (const KeyEntry& e : panels.key) longest = std::max(longest, e.title.size());
+  // Blank entries complete the last group and the last column, so that gnuplot, filling column
+  // by column, never splits a group.
+  const auto group = static_cast<std::size_t>(std::max(panels.key_group, 1));
+  std::vector<KeyEntry> key = panels.key;
+  const KeyEntry blank{"with lines lc rgb '#ffffff'", " "};
+  while (key.size() % group != 0) key.push_back(blank);
+  const std::size_t groups = std::max<std::size_t>(key.size() / group, 1);
+  const double column_px = 9.0 * static_cast<double>(longest) + 90.0;
+  const auto across = std::min<std::size_t>(std::clamp(static_cast<int>(0.96 * width / column_px), 1, 3), groups);
+  const std::size_t rows = group * ((groups + across - 1) / across);
+  while (key.size() < rows * across) key.push_back(blank);
+  const int height = (moment ? 600 : 660) + 22 * static_cast<int>(rows);
+  const double strip = (22.0 * static_cast<double>(rows) + 16.0) / height;  // the key
+  const double bottom = strip + 62.0 / height;  // the x tics and label above it
+  const double top = 1.0 - 48.0 / height;       // the title
+  auto margins = [&](double left, double right) {
+    return fmt::format("set lmargin at screen {:.4f}\nset rmargin at screen {:.4f}\nset bmargin at screen {:.4f}\n"
+                       "set tmargin at screen {:.4f}\n",
+                       left, right, bottom, top);
+  };
+  std::string s;
+  s += "set encoding utf8\nset grid back lt 1 lw 1 lc rgb '#e2e2e2'\n";
+  s += "set autoscale fix\nset offsets graph 0.03, graph 0.03, graph 0.06, graph 0.06\nset mxtics\nset mytics\n";
+  s += fmt::format("set multiplot title {} font ',13'\n", gp_quote(title));
+  s += "unset key\nset xlabel 'angle of attack alpha at the quarter chord (deg)'\n";
+  s += "set ylabel 'lift coefficient CL (-)'\n" + (moment ? margins(0.065, 0.49) : margins(0.085, 0.975));
+  s += panels.arrows[kLift] + plot_command(panels.curves[kLift]);
+  if (moment) {
+    s += "unset arrow\nset ylabel 'moment coefficient CM about the quarter chord (-)'\n" + margins(0.575, 0.985);
+    s += panels.arrows[kMoment] + plot_command(panels.curves[kMoment]);
+  }
+  // The key alone in a frameless plot across the whole width.
+  s += "unset arrow\nunset grid\nunset border\nunset tics\nunset xlabel\nunset ylabel\nunset offsets\n";
+  s += fmt::format("set lmargin at screen 0.02\nset rmargin at screen 0.98\nset bmargin at screen 0.005\n"
+                   "set tmargin at screen {:.4f}\n",
+                   strip);
+  s += fmt::format("set key center center vertical maxrows {} maxcols {} reverse Left width 2 spacing 1.2 samplen 3 "
+                   "box lc rgb '#b0b0b0'\n",
+                   rows, across);
+  std::vector<std::string> entries = {"NaN notitle"};
+  for (const KeyEntry& e : key) entries.push_back(fmt::format("keyentry {} title {}", e.style, gp_quote(e.title)));
+  s += "set xrange [0:1]\nset yrange [0:1]\n" + plot_command(entries);
+  s += "unset multiplot\n";
+  render(path, dir, width, height, s);
+}
 
 }  // namespace
 
@@ -362,6 +493,61 @@ void plot_time_history(const fs::path& path, const std::vector<HistoryRow>& hist
   s += fmt::format("plot {0} skip 1 using 3:5:1 with lines lw 1 lc palette notitle\n", f);
   s += "unset multiplot\n";
   render(path, dir, 1000, 900, s);
+}
+
+void plot_hysteresis_loops(const fs::path& path, const HysteresisPlot& plot) {
+  const TemporaryDirectory dir;
+  const bool moment = std::any_of(plot.loops.begin(), plot.loops.end(),
+                                  [](const HysteresisLoop& l) { return !l.loads.cm.empty(); });
+  LoadPanels panels;
+  for (std::size_t k = 0; k < plot.loops.size(); ++k) {
+    const HysteresisLoop& loop = plot.loops[k];
+    const std::string style = fmt::format("lw 2.5 lc rgb '{}'", kColours[k % std::size(kColours)]);
+    for (const int load : {kLift, kMoment}) {
+      if (load == kMoment && loop.loads.cm.empty()) continue;
+      const fs::path file = dir.path() / fmt::format("loop_{}_{}.dat", k, load);
+      write_load_curve(file, path, loop.loads, load, true);
+      panels.curves[load].push_back(fmt::format("{} using 1:2 with lines {} notitle", gp_quote(file.string()), style));
+      panels.arrows[load] += direction_arrows(loop.loads, load, kColours[k % std::size(kColours)]);
+    }
+    panels.key.push_back({"with lines " + style, loop.label});
+  }
+  if (plot.static_polar) add_static_polar(panels, dir, path, *plot.static_polar, moment);
+  render_load_panels(path, dir, plot.title, panels, moment);
+}
+
+void plot_fitted_loops(const fs::path& path, const FitPlot& plot) {
+  const TemporaryDirectory dir;
+  auto has_moment = [](const FittedLoopSeries& l) { return !l.measured.cm.empty() && !l.fitted.cm.empty(); };
+  const bool moment = std::any_of(plot.loops.begin(), plot.loops.end(), has_moment);
+  LoadPanels panels;
+  panels.key_group = 2;  // measured above fitted
+  for (std::size_t k = 0; k < plot.loops.size(); ++k) {
+    const FittedLoopSeries& loop = plot.loops[k];
+    const std::string colour = kColours[k % std::size(kColours)];
+    const std::string points = fmt::format("with points pt 6 ps 1.3 lw 1.5 lc rgb '{}'", colour);
+    // Dense loops (a computed one, 256 points) would be a band of circles: about 90 of them drawn.
+    const std::size_t n = loop.measured.cl.size(), every = std::max<std::size_t>(1, (n + 89) / 90);
+    const std::string line = fmt::format("with lines lw 2.5 lc rgb '{}'", colour);
+    for (const int load : {kLift, kMoment}) {
+      if (load == kMoment && !has_moment(loop)) continue;
+      const fs::path measured = dir.path() / fmt::format("measured_{}_{}.dat", k, load);
+      const fs::path fitted = dir.path() / fmt::format("fitted_{}_{}.dat", k, load);
+      write_load_curve(measured, path, loop.measured, load, false);
+      write_load_curve(fitted, path, loop.fitted, load, true);
+      panels.curves[load].push_back(fmt::format("{} using 1:2 {} notitle", gp_quote(fitted.string()), line));
+      panels.curves[load].push_back(
+          fmt::format("{} every {} using 1:2 {} notitle", gp_quote(measured.string()), every, points));
+      panels.arrows[load] += direction_arrows(loop.fitted, load, colour);
+    }
+    std::string rms = fmt::format("RMS CL {:.3g}", loop.rms_cl);
+    if (loop.rms_cm && has_moment(loop)) rms += fmt::format(", CM {:.3g}", *loop.rms_cm);
+    const std::string shown = every > 1 ? fmt::format(" (1 in {} of {} points)", every, n) : "";
+    panels.key.push_back({points, loop.label + ": measured" + shown});
+    panels.key.push_back({line, fmt::format("{}: fitted ({})", loop.label, rms)});
+  }
+  if (plot.static_polar) add_static_polar(panels, dir, path, *plot.static_polar, moment);
+  render_load_panels(path, dir, plot.title, panels, moment);
 }
 
 }  // namespace stallflutter

@@ -57,4 +57,48 @@ void plot_bifurcation(const std::filesystem::path& path, const BifurcationPlot& 
 void plot_time_history(const std::filesystem::path& path, const std::vector<HistoryRow>& history,
                        const std::string& title);
 
+/// Loads against the angle of attack: the points of a curve in order, CM empty if there is none.
+struct LoadCurve {
+  std::vector<double> alpha_deg;  ///< the quarter-chord angle of attack
+  std::vector<double> cl, cm;     ///< cm about the quarter chord
+};
+
+/// One hysteresis loop: one cycle of the motion in the order of its phase (it is closed for
+/// the plot, the last point joined to the first).
+struct HysteresisLoop {
+  std::string label;  ///< e.g. "k = 0.1, alpha = 12 +- 6 deg"
+  LoadCurve loads;
+};
+
+struct HysteresisPlot {
+  std::string title;
+  std::vector<HysteresisLoop> loops;
+  std::optional<LoadCurve> static_polar;  ///< the reference the loops circle about
+};
+
+/// CL and CM against alpha side by side (CL alone if no loop has a moment): each loop a closed
+/// solid curve with arrows in the direction it is run through, the static polar thin and
+/// dashed. Throws OutputError.
+void plot_hysteresis_loops(const std::filesystem::path& path, const HysteresisPlot& plot);
+
+/// One loop fitted: the measured points and the fitted model's loop over the whole cycle.
+struct FittedLoopSeries {
+  std::string label;  ///< e.g. the loop file's name
+  LoadCurve measured;  ///< in the file's order; cm empty: the moment was not fitted
+  LoadCurve fitted;    ///< one cycle in the order of the phase (closed for the plot)
+  double rms_cl = 0.0;
+  std::optional<double> rms_cm;
+};
+
+struct FitPlot {
+  std::string title;
+  std::vector<FittedLoopSeries> loops;
+  std::optional<LoadCurve> static_polar;
+};
+
+/// CL (and CM, if a loop's moment was fitted) against alpha: per loop the measured points and
+/// the fitted loop as a solid line in one colour, with arrows in the direction of the fitted
+/// loop, the static polar thin and dashed. Throws OutputError.
+void plot_fitted_loops(const std::filesystem::path& path, const FitPlot& plot);
+
 }  // namespace stallflutter

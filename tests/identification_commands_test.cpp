@@ -1,7 +1,8 @@
 // End-to-end tests of `loop`, `fourier` and `fit`: the loop file `loop` writes against the library
 // and the motion, `fourier` against loops of known harmonics, `fit` round-tripping loops of a
 // known stall set into a case file that loads and simulates, the measured NACA 0012 loop, and
-// every refusal: bad loop files, bad options, an inadmissible set, an underdetermined fit.
+// every refusal: bad loop files, bad options, an inadmissible set, an underdetermined fit; the
+// --plot figures of `loop` and `fit` are images, or a clear error before anything runs.
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -36,6 +38,13 @@ using stallflutter::testing::shipped_case;
 constexpr double kPi = std::numbers::pi;
 
 std::string source_file(const std::string& relative) { return std::string(STALLFLUTTER_SOURCE_DIR) + "/" + relative; }
+
+bool gnuplot_installed() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+bool is_png(const fs::path& path) {
+  const std::string bytes = read_text(path);
+  return bytes.size() > 100 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
 
 /// A CSV with '#' comment lines: the comments, the header and the rows as numbers.
 struct CommentedCsv {
@@ -88,7 +97,26 @@ class IdentificationCommandsTest : public stallflutter::testing::CliRunnerTest {
       EXPECT_NE(entry.path().filename().string().rfind(name, 0), 0u) << "left behind: " << entry.path();
     }
   }
+
+  /// The names in the temp dir, sorted.
+  [[nodiscard]] std::vector<std::string> files_left() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
 };
+
+/// `fit` of the measured NACA 0012 loop as docs/identification.md documents it, plus `extra`.
+std::vector<std::string> mcalister_fit(const std::vector<std::string>& extra) {
+  const std::string data = source_file("data/mcalister-frame-10022-cl.csv");
+  std::vector<std::string> args = {"fit", shipped_case("stall-flutter-lco.toml"), data, "--motion",
+                                   data + ":12:9.9:0.098", "--admissible", "--set",
+                                   "aero.lift.a0_per_rad=6.283185307179586", "--set", "aero.polar.stall_angle_deg=14",
+                                   "--set", "aero.polar.lift_deviation_slope_per_rad=10"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
 
 // ------------------------------------------------------------------------------------------
 // loop
@@ -399,6 +427,103 @@ TEST_F(IdentificationCommandsTest, BadFitOptionsAreRefused) {
   run_failing({"loop", lco, "--mean-deg", "12", "--amplitude-deg", "6", "--reduced-frequency", "0", "--out", path("x.csv")},
               2, "--reduced-frequency 0");
   run_failing({"fourier", a, "--mean-deg", "12"}, 2, "give both --mean-deg and --amplitude-deg");
+}
+
+// ------------------------------------------------------------------------------------------
+// --plot
+
+TEST_F(IdentificationCommandsTest, LoopAndFitDrawTheirLoopsAsPngAndSvg) {
+  if (!gnuplot_installed()) GTEST_SKIP() << "gnuplot is not installed";
+  const std::vector<std::string> loop = {"loop", shipped_case("stall-flutter-lco.toml"), "--mean-deg", "12",
+                                         "--amplitude-deg", "6", "--reduced-frequency", "0.1"};
+  auto with = [](std::vector<std::string> args, const std::vector<std::string>& extra) {
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  // The plot changes nothing else: the same report and the same file as without it.
+  const RunResult plain = run(with(loop, {"--out", path("plain.csv")}));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const RunResult png = run(with(loop, {"--out", path("a.csv"), "--plot", path("loop.png")}));
+  ASSERT_EQ(png.exit_code, 0) << png.err;
+  EXPECT_TRUE(is_png(path("loop.png")));
+  std::string expected = plain.out;
+  expected.replace(expected.find(path("plain.csv")), path("plain.csv").size(), path("a.csv"));
+  EXPECT_EQ(png.out, expected);
+  EXPECT_EQ(png.err, plain.err);
+  EXPECT_EQ(read_text(path("a.csv")), read_text(path("plain.csv")));
+  const RunResult svg = run(with(loop, {"--out", path("b.csv"), "--plot", path("loop.svg")}));
+  ASSERT_EQ(svg.exit_code, 0) << svg.err;
+  EXPECT_NE(read_text(path("loop.svg")).find("<svg"), std::string::npos);
+
+  // fit: the measured lift loop (one panel), and three computed loops with their moment (two).
+  const RunResult measured = run(mcalister_fit({"--loops-out", path("m.csv"), "--plot", path("fit.png")}));
+  ASSERT_EQ(measured.exit_code, 0) << measured.err;
+  EXPECT_TRUE(is_png(path("fit.png")));
+  const RunResult measured_plain = run(mcalister_fit({"--loops-out", path("m-plain.csv")}));
+  ASSERT_EQ(measured_plain.exit_code, 0) << measured_plain.err;
+  EXPECT_EQ(read_text(path("m.csv")), read_text(path("m-plain.csv")));
+  std::string measured_out = measured_plain.out;
+  measured_out.replace(measured_out.find(path("m-plain.csv")), path("m-plain.csv").size(), path("m.csv"));
+  auto without_timing = [](std::string report) {  // the report's wall times differ from run to run
+    std::string kept;
+    std::stringstream lines(report);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("Time ", 0) != 0) kept += line + "\n";
+    }
+    return kept;
+  };
+  EXPECT_EQ(without_timing(measured.out), without_timing(measured_out));
+  const std::string c = make_loop("c.csv", 12, 6, 0.1), d = make_loop("d.csv", 10, 8, 0.15),
+                    e = make_loop("e.csv", 14, 5, 0.06);
+  const RunResult moment = run({"fit", shipped_case("stall-flutter-lco.toml"), c, d, e, "--weight-cm", "1", "--out",
+                                path("fitted.toml"), "--plot", path("fit.svg")});
+  ASSERT_EQ(moment.exit_code, 0) << moment.err;
+  EXPECT_NE(read_text(path("fit.svg")).find("<svg"), std::string::npos);
+
+  // Rendered to a temporary next to the image and renamed: nothing else is left.
+  EXPECT_EQ(files_left(), (std::vector<std::string>{"a.csv", "b.csv", "c.csv", "d.csv", "e.csv", "fit.png", "fit.svg",
+                                                    "fitted.toml", "loop.png", "loop.svg", "m-plain.csv", "m.csv",
+                                                    "plain.csv"}));
+}
+
+TEST_F(IdentificationCommandsTest, BadPlotFilesAreRefusedBeforeAnythingRuns) {
+  const std::vector<std::string> loop = {"loop", shipped_case("stall-flutter-lco.toml"), "--mean-deg", "12",
+                                         "--amplitude-deg", "6", "--reduced-frequency", "0.1", "--out", path("a.csv")};
+  for (const std::string& bad : {path("loop.pdf"), path("loop"), path("loop.png.txt")}) {
+    std::vector<std::string> args = loop;
+    args.insert(args.end(), {"--plot", bad});
+    const RunResult r = run_failing(args, 2, "--plot " + bad + ": unsupported image type");
+    EXPECT_NE(r.err.find("expected FILE.png or FILE.svg"), std::string::npos) << r.err;
+  }
+  std::vector<std::string> missing_dir = loop;
+  missing_dir.insert(missing_dir.end(), {"--plot", path("no/such/dir/loop.png")});
+  run_failing(missing_dir, 2, "cannot write");
+  EXPECT_TRUE(files_left().empty()) << files_left().front();
+
+  run_failing(mcalister_fit({"--out", path("fitted.toml"), "--loops-out", path("m.csv"), "--plot", path("fit.jpg")}), 2,
+              "--plot " + path("fit.jpg"));
+  run_failing(mcalister_fit({"--out", path("fitted.toml"), "--plot", path("no/such/dir/fit.svg")}), 2, "cannot write");
+  EXPECT_TRUE(files_left().empty()) << files_left().front();
+}
+
+TEST_F(IdentificationCommandsTest, WithoutGnuplotLoopAndFitPlotsAreAClearError) {
+  const std::string c = make_loop("c.csv", 12, 6, 0.1);
+  // A PATH without gnuplot (the binary and /bin/sh are found by their full paths).
+  const char* saved = std::getenv("PATH");
+  const std::string old_path = saved != nullptr ? saved : "";
+  ::setenv("PATH", dir_.c_str(), 1);
+  const RunResult loop = run({"loop", shipped_case("stall-flutter-lco.toml"), "--mean-deg", "12", "--amplitude-deg",
+                              "6", "--reduced-frequency", "0.1", "--out", path("a.csv"), "--plot", path("loop.png")});
+  const RunResult fit = run({"fit", shipped_case("stall-flutter-lco.toml"), c, "--out", path("fitted.toml"),
+                             "--loops-out", path("fitted.csv"), "--plot", path("fit.svg")});
+  const RunResult json = run(mcalister_fit({"--json", "--plot", path("fit.png")}));
+  ::setenv("PATH", old_path.c_str(), 1);
+  for (const RunResult& r : {loop, fit, json}) {
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err, "error: gnuplot not found: install Debian's gnuplot-nox to plot\n");
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(files_left(), std::vector<std::string>{"c.csv"});  // no CSV, case file or image
 }
 
 }  // namespace
