@@ -55,7 +55,7 @@ struct SweepArguments {
   std::string root_angles;
   CLI::Option* root_angles_option = nullptr;
   std::string method = "td";
-  std::string integrator = "dopri5";
+  std::string integrator = "fehlberg78";
   int threads = 0;
   CLI::Option* threads_option = nullptr;
   bool continue_runs = false;
@@ -629,7 +629,7 @@ Command add_sweep(CLI::App& app) {
       ->capture_default_str()
       ->type_name("td|hb|both");
   cmd->add_option("--integrator", args->integrator,
-                  "Time integrator: dopri5 (default for sweeps), fehlberg78 or cvode")
+                  "Time integrator: fehlberg78 (default for sweeps, the fastest), dopri5 or cvode")
       ->capture_default_str()
       ->type_name("NAME");
   args->threads_option = cmd->add_option("--threads", args->threads,

@@ -5,6 +5,7 @@
 
 #include "case_file.hpp"
 #include "integrators/time_simulation.hpp"
+#include "model/aeroelastic_system.hpp"
 
 namespace {
 
@@ -43,6 +44,21 @@ void BM_ThreeHundredLcoCycles(benchmark::State& state) {
   state.SetLabel(labels[state.range(0)]);
 }
 BENCHMARK(BM_ThreeHundredLcoCycles)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
+
+// One right-hand-side evaluation of the stall-flutter wing (ONERA lag: 11 states) in its
+// stalled region, chained through the state as a Runge-Kutta stage is: its latency.
+void BM_RightHandSide(benchmark::State& state) {
+  const Case c = load_case(std::string(STALLFLUTTER_SOURCE_DIR) + "/cases/stall-flutter-lco.toml", {});
+  AeroelasticSystem system(c.model, 14.0);
+  std::vector<double> y = system.steady_state(Eigen::Vector2d(0.02, 0.03)), ydot(y.size());
+  OdeSystem& ode = system;
+  for (auto _ : state) {
+    ode.rhs(0.0, y, ydot);
+    y[1] += 1e-15 * ydot[ydot.size() - 1];
+    benchmark::DoNotOptimize(ydot.data());
+  }
+}
+BENCHMARK(BM_RightHandSide);
 
 }  // namespace
 

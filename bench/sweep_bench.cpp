@@ -1,5 +1,5 @@
 // Parallel time-domain sweep: 100 speeds of cases/stall-flutter-lco.toml from 8 to 17 m/s
-// (decay, the stall-flutter cycles, divergence) with Odeint's dopri5 at the case's tolerances,
+// (decay, the stall-flutter cycles, divergence) with Odeint's fehlberg78 (the sweeps' default) at the case's tolerances,
 // on 1 and on 2 worker threads; with and without the Floquet stability of every limit cycle
 // (as `stallflutter sweep --method td` computes it). Wall time (the sweep's own clock, not the
 // CPU time of the calling thread); after the runs, the speed-up of 2 threads over 1 and the
@@ -32,7 +32,7 @@ std::map<std::pair<int, int>, double>& timings() {
 void BM_TimeDomainSweep(benchmark::State& state) {
   const Case c = load_case(std::string(STALLFLUTTER_SOURCE_DIR) + "/cases/stall-flutter-lco.toml", {});
   SimulationOptions options = c.simulation;
-  options.integrator = IntegratorKind::kDopri5;
+  options.integrator = IntegratorKind::kFehlberg78;
   options.record_history = false;
   std::vector<double> speeds;
   for (int i = 0; i < kSpeeds; ++i) speeds.push_back(8.0 + 9.0 * i / (kSpeeds - 1));

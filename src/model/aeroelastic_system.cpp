@@ -90,18 +90,18 @@ double AeroelasticSystem::uniform_alpha_rate(double tau) const {
   return 0.0;
 }
 
-void AeroelasticSystem::evaluate(double tau, std::span<const double> y, Derived& r) const {
+// Inlined: as a call, with Derived passed through memory, it cost a quarter of rhs().
+[[gnu::always_inline]] inline void AeroelasticSystem::evaluate(double tau, std::span<const double> y,
+                                                              Derived& r) const {
   r.q << y[0], y[1];
   r.v << y[2], y[3];
   r.alpha_u = uniform_alpha(tau);
   r.alpha_u_rate = uniform_alpha_rate(tau);
   Eigen::Vector2d lag_load(y[index_lag(0, 0)], y[index_lag(0, 1)]);
   for (std::size_t k = 1; k < lag_poles(); ++k) lag_load += Eigen::Vector2d(y[index_lag(k, 0)], y[index_lag(k, 1)]);
-  // Summed as a tree: the terms are independent, so the latency is that of two additions.
-  r.acc = ((acc_per_q_ * r.q + acc_per_v_ * r.v) +
-           (acc_per_alpha_u_ * r.alpha_u + acc_per_alpha_u_rate_ * r.alpha_u_rate)) +
-          ((acc_per_cl2_ * y[index_cl2()] + acc_per_cm2_ * y[index_cm2()]) +
-           effective_mass_inverse_ * lag_load);
+  r.acc = acc_per_q_ * r.q + acc_per_v_ * r.v + acc_per_alpha_u_ * r.alpha_u +
+          acc_per_alpha_u_rate_ * r.alpha_u_rate + acc_per_cl2_ * y[index_cl2()] +
+          acc_per_cm2_ * y[index_cm2()] + effective_mass_inverse_ * lag_load;
   const Eigen::Vector2d& hr = structure_.h_reference;
   const Eigen::Vector2d& tr = structure_.theta_reference;
   r.alpha = r.alpha_u + tr.dot(r.q) - hr.dot(r.v);
@@ -133,11 +133,8 @@ bool AeroelasticSystem::rhs(double tau, std::span<const double> y, std::span<dou
   ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] - stall_.r2(dcl) * (y[l] + dcl) - stall_.r3(dcl) * dcl_rate;
   ydot[m] = y[m + 1];
   ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] - stall_.r2(dcm) * (y[m] + dcm) - stall_.r3(dcm) * dcm_rate;
-  // 0 * v is NaN exactly for an infinite or NaN v: one branch-free sum checks them all
-  // (a branch per component cost a quarter of this function).
-  double non_finite[2] = {0.0, 0.0};  // two chains: half the latency of one
-  for (std::size_t i = 0; i < size_; ++i) non_finite[i & 1] += 0.0 * ydot[i];
-  return non_finite[0] + non_finite[1] == 0.0;
+  // Vectorised and branch-free (a branch per component cost a quarter of this function).
+  return Eigen::Map<const Eigen::VectorXd>(ydot.data(), static_cast<Eigen::Index>(size_)).allFinite();
 }
 
 double AeroelasticSystem::alpha_reference(double tau, std::span<const double> y) const {
