@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "case_file.hpp"
+#include "harmonic/crosscheck.hpp"
 #include "harmonic/lco_branch.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
 #include "model/static_equilibrium.hpp"
@@ -140,6 +142,43 @@ TEST(LcoBranch, AtZeroRootAngleTheStallBranchIsUnstableAndTheTimeDomainHasNoCycl
   large.q << 3.0, 0.0;
   EXPECT_EQ(simulate(d, 18.0, small, t).outcome, Outcome::kDecayed);
   EXPECT_EQ(simulate(d, 18.0, large, t).outcome, Outcome::kDiverged);
+}
+
+TEST(LcoBranch, AtSixDegreesASecondStableCycleLiesOnAnIsola) {
+  // At 6 deg and 17 m/s the main branch is past its Neimark-Sacker point, and the time domain
+  // settles into another stable cycle, rich in harmonics (q2's half range is ~4 times its first
+  // harmonic). The cross-check, started from all the cycle's harmonics, must find that cycle
+  // (not the main branch's, 18 % higher in frequency) to its tolerances with 32 harmonics; its
+  // branch, continued, must turn at two folds close to 17 m/s (an isola, measured 16.889 and
+  // 17.081 m/s with Floquet stability in validation/REPORT.md section 8).
+  ModelDefinition d = lco_case().model;
+  d.root_angle_rad = 6.0 * std::numbers::pi / 180.0;
+  CrosscheckOptions o;
+  o.harmonics = 32;
+  o.simulation = simulation_options_at(lco_case(), 17.0);
+  o.simulation.settle_tolerance = 1e-9;
+  const CrosscheckResult c = run_crosscheck(d, 17.0, lco_case().disturbance, o);
+  ASSERT_TRUE(c.ok) << c.message;
+  ASSERT_TRUE(c.hbn.converged()) << c.hbn.FullReport();
+  EXPECT_GT(c.time_domain.q2.amplitude1, 0.08);
+  EXPECT_LT(std::abs(c.hb_frequency_difference), 1e-6);
+  EXPECT_LT(std::abs(c.hb_q2_amplitude_difference), 1e-4);
+
+  LcoBranchOptions bo;
+  bo.harmonics = 32;
+  bo.stability = false;
+  bo.continuation.initial_step = 0.03;
+  bo.continuation.max_step = 0.03;
+  bo.continuation.max_points = 40;
+  const LcoBranch b = continue_lco_branch(d, 17.0, c.hbn.solution, 1.0, bo);
+  ASSERT_GE(b.fold_speeds_m_s.size(), 2u) << b.termination;
+  const auto [lo, hi] = std::minmax(b.fold_speeds_m_s[0], b.fold_speeds_m_s[1]);
+  EXPECT_NEAR(lo, 16.889, 2e-3);
+  EXPECT_NEAR(hi, 17.081, 2e-3);
+  for (const LcoBranchPoint& p : b.points) {
+    EXPECT_GT(p.speed_m_s, lo - 1e-3);
+    EXPECT_LT(p.speed_m_s, hi + 1e-3);
+  }
 }
 
 }  // namespace

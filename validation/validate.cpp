@@ -3,6 +3,7 @@
 // non-zero if any check fails. Usage: stallflutter_validate SOURCE_DIR
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -499,19 +500,103 @@ void loops(Report& r, const fs::path& root, const fs::path& data) {
 
 
 // ----------------------------------------------------------------------------------------
+// The branch continued from the HB-N solution `start` at `speed` both ways, down to where its
+// amplitude vanishes (or `speed_min`) and up to `speed_max`, in speed order of the points.
+struct ContinuedBranch {
+  LcoBranch down, up;
+  std::vector<LcoBranchPoint> points;  // down reversed, then up
+};
+
+ContinuedBranch continue_both_ways(const ModelDefinition& d, double speed, const HbnSolution& start, int harmonics,
+                                   double step, double speed_min, double speed_max, int max_points) {
+  LcoBranchOptions bo;
+  bo.harmonics = harmonics;
+  bo.continuation.initial_step = step;
+  bo.continuation.max_step = step;
+  bo.continuation.max_points = max_points;
+  bo.continuation.parameter_min = speed_min;
+  bo.continuation.parameter_max = speed_max;
+  ContinuedBranch b;
+  b.down = continue_lco_branch(d, speed, start, -1.0, bo);
+  b.up = continue_lco_branch(d, speed, start, 1.0, bo);
+  b.points.assign(b.down.points.rbegin(), b.down.points.rend());
+  if (!b.up.points.empty()) b.points.insert(b.points.end(), b.up.points.begin() + 1, b.up.points.end());
+  return b;
+}
+
+void write_branch(const fs::path& file, const std::vector<LcoBranchPoint>& points) {
+  std::vector<std::vector<double>> rows;
+  for (const LcoBranchPoint& p : points) {
+    rows.push_back({p.speed_m_s, p.alpha_amplitude_deg, p.alpha_mean_deg, p.q2_amplitude,
+                    p.stability_known ? (p.stable ? 1.0 : 0.0) : NAN, p.largest_multiplier, p.frequency_hz});
+  }
+  write_csv(file, "speed_m_s,alpha_amplitude_deg,alpha_mean_deg,q2_amplitude,stable,largest_multiplier,frequency_hz", rows);
+}
+
+// The branch's solution at exactly `speed`: its point nearest in speed, corrected there.
+HbnResult branch_at(const ModelDefinition& d, const std::vector<LcoBranchPoint>& points, double speed, int harmonics) {
+  const LcoBranchPoint* nearest = nullptr;
+  for (const LcoBranchPoint& p : points) {
+    if (nearest == nullptr || std::abs(p.speed_m_s - speed) < std::abs(nearest->speed_m_s - speed)) nearest = &p;
+  }
+  HbnOptions o;
+  o.harmonics = harmonics;
+  const HarmonicBalanceN hbn(d, speed, o);
+  return nearest == nullptr ? HbnResult{} : hbn.solve(nearest->solution);
+}
+
+// The largest Floquet multiplier's modulus at the branch point nearest in speed.
+double branch_stability_modulus(const std::vector<LcoBranchPoint>& points, double speed) {
+  const LcoBranchPoint* nearest = nullptr;
+  for (const LcoBranchPoint& p : points) {
+    if (nearest == nullptr || std::abs(p.speed_m_s - speed) < std::abs(nearest->speed_m_s - speed)) nearest = &p;
+  }
+  return nearest == nullptr ? NAN : nearest->largest_multiplier;
+}
+
+// A closed branch followed round more than once, cut where it first comes back to its start
+// (within `closeness` in speed, m/s, and relatively in q2) and closed with the start point.
+std::vector<LcoBranchPoint> one_lap(const std::vector<LcoBranchPoint>& points, double closeness) {
+  if (points.size() < 3) return points;
+  const LcoBranchPoint& s = points.front();
+  bool left = false;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const bool near = std::abs(points[i].speed_m_s - s.speed_m_s) < closeness &&
+                      std::abs(points[i].q2_amplitude / s.q2_amplitude - 1.0) < 0.01;
+    if (!near) left = true;
+    if (left && near) {
+      std::vector<LcoBranchPoint> lap(points.begin(), points.begin() + static_cast<std::ptrdiff_t>(i));
+      lap.push_back(s);
+      return lap;
+    }
+  }
+  return points;
+}
+
 void bifurcation(Report& r, const fs::path& root, const fs::path& data) {
+  // The cross-check's tolerances (section 4), and the harmonics that meet them: 16 on the
+  // main branch; the isola's cycles are rich in harmonics (q2's half range is nearly four
+  // times its first harmonic) and need 32.
+  constexpr double kFrequencyTolerance = 1e-6, kAmplitudeTolerance = 1e-4;
+  constexpr int kMainHarmonics = 16, kIsolaHarmonics = 32;
   r.line("## 8. Bifurcation diagrams: the LCO branch for three root angles");
   r.line();
-  r.line("The HB-8 branch continued in airspeed by pseudo-arclength from a settled time-domain cycle, down to");
+  r.line(fmt::format("The HB-{} branch continued in airspeed by pseudo-arclength from a settled time-domain cycle, down to",
+                     kMainHarmonics));
   r.line("where its amplitude vanishes and up towards divergence, each point's stability from the Floquet");
   r.line("multipliers of the orbit found by shooting from the HB state; the time domain at a grid of speeds.");
   r.line("Checks: the branch's onset (amplitude -> 0, extrapolated from the last three points 0.05 m/s apart)");
-  r.line("equals the static stall-onset speed to 1e-4, and the branch agrees with every settled time-domain");
-  r.line("cycle in q2 amplitude to 3e-3 (HB-8's truncation, section 4, plus interpolation between branch points).");
+  r.line("equals the static stall-onset speed to 1e-4, and every settled time-domain cycle lies on a branch:");
+  r.line("the branch's solution at the cycle's speed (its nearest point corrected there) agrees with it to the");
+  r.line(fmt::format("cross-check's tolerances, {:.0e} in frequency and {:.0e} in q2's first harmonic (relative). A cycle",
+                     kFrequencyTolerance, kAmplitudeTolerance));
+  r.line(fmt::format("that is not on the main branch is solved with HB-{} from its own samples and its branch continued.",
+                     kIsolaHarmonics));
   r.line();
-  r.line("| root angle | static stall onset (m/s) | branch onset (m/s) | | TD cycles compared, worst q2 difference | | stable up to (m/s) |");
-  r.line("| --- | --- | --- | --- | --- | --- | --- |");
+  r.line("| root angle | static stall onset (m/s) | branch onset (m/s) | | TD cycles: on the main branch, on another | worst frequency, q2 difference | | main branch stable up to (m/s) |");
+  r.line("| --- | --- | --- | --- | --- | --- | --- | --- |");
   const Case base = load(root, "stall-flutter-lco");
+  std::vector<std::string> other_branches;
   for (double theta_deg : {6.0, 7.0, 8.0}) {
     ModelDefinition d = base.model;
     d.root_angle_rad = theta_deg / kDeg;
@@ -524,67 +609,112 @@ void bifurcation(Report& r, const fs::path& root, const fs::path& data) {
     o.harmonic_samples = 512;
     const SimulationSummary td = simulate(d, start_speed, base.disturbance, o);
     if (td.outcome != Outcome::kLimitCycle) {
-      r.line(fmt::format("| {} deg | {:.6f} | no cycle to start from: {} | **FAIL** | | | |", theta_deg, onset.speed_m_s, td.BriefReport()));
+      r.line(fmt::format("| {} deg | {:.6f} | no cycle to start from: {} | **FAIL** | | | | |", theta_deg, onset.speed_m_s,
+                         td.BriefReport()));
       r.check("branch start", 1, 0);
       continue;
     }
     HbnOptions ho;
-    ho.harmonics = 8;
+    ho.harmonics = kMainHarmonics;
     const HarmonicBalanceN hbn(d, start_speed, ho);
     const HbnResult start = hbn.solve(hbn.guess_from_samples(td.cycle.samples, td.cycle.reduced_frequency));
-    LcoBranchOptions bo;
-    bo.harmonics = 8;
-    bo.continuation.initial_step = 0.05;
-    bo.continuation.max_step = 0.05;
-    bo.continuation.max_points = 120;
-    bo.continuation.parameter_min = 0.5 * onset.speed_m_s;
-    const LcoBranch down = continue_lco_branch(d, start_speed, start.solution, -1.0, bo);
-    bo.continuation.max_step = 0.25;
-    bo.continuation.parameter_max = 17.5;
-    const LcoBranch up = continue_lco_branch(d, start_speed, start.solution, 1.0, bo);
-    std::vector<LcoBranchPoint> points(down.points.rbegin(), down.points.rend());
-    points.insert(points.end(), up.points.begin() + 1, up.points.end());
-    std::vector<std::vector<double>> rows;
+    ContinuedBranch main = continue_both_ways(d, start_speed, start.solution, kMainHarmonics, 0.05,
+                                              0.5 * onset.speed_m_s, 17.5, 120);
     double stable_to = NAN;
-    for (const LcoBranchPoint& p : points) {
-      rows.push_back({p.speed_m_s, p.alpha_amplitude_deg, p.alpha_mean_deg, p.q2_amplitude, p.stability_known ? (p.stable ? 1.0 : 0.0) : NAN,
-                      p.largest_multiplier});
+    for (const LcoBranchPoint& p : main.points) {
       if (p.stability_known && p.stable) stable_to = p.speed_m_s;
     }
-    write_csv(data / fmt::format("bifurcation_{:.0f}deg_hb.csv", theta_deg),
-              "speed_m_s,alpha_amplitude_deg,alpha_mean_deg,q2_amplitude,stable,largest_multiplier", rows);
-    // The time domain at a grid of speeds, compared with the branch where both exist.
+    write_branch(data / fmt::format("bifurcation_{:.0f}deg_hb.csv", theta_deg), main.points);
+
+    // The time domain at a grid of speeds (and at 17 m/s), each cycle placed on a branch.
     std::vector<std::vector<double>> dots;
-    double worst = 0.0;
-    int compared = 0;
-    for (double u = onset.speed_m_s + 0.3; u < 17.0; u += 0.6) {
+    std::vector<LcoBranchPoint> isola;
+    double worst_frequency = 0.0, worst_q2 = 0.0;
+    int on_main = 0, on_other = 0, placed_nowhere = 0;
+    std::vector<double> grid;
+    for (double u = onset.speed_m_s + 0.3; u < 17.0; u += 0.6) grid.push_back(u);
+    grid.push_back(17.0);
+    for (const double u : grid) {
       SimulationOptions t = simulation_options_at(base, u);
       t.record_history = false;
-      t.settle_tolerance = 1e-8;
+      t.settle_tolerance = 1e-9;
+      t.spectrum_periods = 2;
+      t.harmonic_samples = 1024;
       const SimulationSummary s = simulate(d, u, base.disturbance, t);
       if (s.outcome != Outcome::kLimitCycle) continue;
-      dots.push_back({u, s.cycle.alpha_deg.first_harmonic, s.cycle.q2.first_harmonic});
-      for (std::size_t i = 1; i < points.size(); ++i) {
-        const LcoBranchPoint &a = points[i - 1], &b = points[i];
-        if ((a.speed_m_s - u) * (b.speed_m_s - u) <= 0.0 && a.speed_m_s != b.speed_m_s) {
-          const double w = (u - a.speed_m_s) / (b.speed_m_s - a.speed_m_s);
-          const double q2 = a.q2_amplitude + w * (b.q2_amplitude - a.q2_amplitude);
-          worst = std::max(worst, std::abs(q2 / s.cycle.q2.first_harmonic - 1.0));
-          ++compared;
-          break;
+      dots.push_back({u, s.cycle.alpha_deg.first_harmonic, s.cycle.q2.first_harmonic, s.cycle.frequency_hz});
+      auto differences = [&](const HbnResult& h) {
+        return std::pair{std::abs(relative(h.frequency_hz, s.cycle.frequency_hz)),
+                         std::abs(relative(h.q2_amplitude, s.cycle.q2.first_harmonic))};
+      };
+      auto within = [&](std::pair<double, double> e) {
+        return e.first <= kFrequencyTolerance && e.second <= kAmplitudeTolerance;
+      };
+      const HbnResult on_branch = branch_at(d, main.points, u, kMainHarmonics);
+      std::pair<double, double> e{INFINITY, INFINITY};
+      if (on_branch.converged()) e = differences(on_branch);
+      if (within(e)) {
+        ++on_main;
+      } else {
+        // Another periodic solution: from the cycle's own harmonics, then its branch (once).
+        HbnOptions io;
+        io.harmonics = kIsolaHarmonics;
+        const HarmonicBalanceN own(d, u, io);
+        const HbnResult h = own.solve(own.guess_from_samples(s.cycle.samples, s.cycle.reduced_frequency));
+        e = h.converged() ? differences(h) : std::pair<double, double>{INFINITY, INFINITY};
+        if (!within(e)) {
+          ++placed_nowhere;
+        } else {
+          ++on_other;
+          if (isola.empty()) {
+            const ContinuedBranch other = continue_both_ways(d, u, h.solution, kIsolaHarmonics, 0.03, 10.0, 19.0, 100);
+            isola = one_lap(other.up.points, 0.01);  // a closed curve: one way round is all of it
+            std::vector<double> folds;  // once round: each fold once
+            for (const double f : other.up.fold_speeds_m_s) {
+              if (std::none_of(folds.begin(), folds.end(), [f](double g) { return std::abs(f - g) < 1e-3; })) folds.push_back(f);
+            }
+            double lo = INFINITY, hi = -INFINITY;
+            for (const LcoBranchPoint& p : isola) {
+              lo = std::min(lo, p.speed_m_s);
+              hi = std::max(hi, p.speed_m_s);
+            }
+            std::string fold_list;
+            for (double f : folds) fold_list += fmt::format("{}{:.4f}", fold_list.empty() ? "" : ", ", f);
+            other_branches.push_back(fmt::format(
+                "At {} deg the time domain's cycle at {:.4g} m/s ({:.5g} Hz, q2 first harmonic {:.4g}, half range {:.4g}) is "
+                "not on the main branch (whose solution there is unstable: |mu| = {:.3g}): HB-{} from its samples "
+                "reproduces it ({:.1e} in frequency, {:.1e} in q2), and its branch, continued, is an isola: a closed curve "
+                "between {:.4f} and {:.4f} m/s, folds at {} m/s, stable on one side and unstable on the other. Figure "
+                "`figures/bifurcation.png`, inset.",
+                theta_deg, u, s.cycle.frequency_hz, s.cycle.q2.first_harmonic, s.cycle.q2.half_range,
+                branch_stability_modulus(main.points, u), kIsolaHarmonics, e.first, e.second, lo, hi, fold_list));
+            write_branch(data / fmt::format("bifurcation_{:.0f}deg_isola.csv", theta_deg), isola);
+          }
         }
       }
+      if (std::isfinite(e.first)) {
+        worst_frequency = std::max(worst_frequency, e.first);
+        worst_q2 = std::max(worst_q2, e.second);
+      }
     }
-    write_csv(data / fmt::format("bifurcation_{:.0f}deg_td.csv", theta_deg), "speed_m_s,alpha_amplitude_deg,q2_amplitude", dots);
-    const double onset_error = down.onset_found ? down.onset_speed_m_s / onset.speed_m_s - 1.0 : NAN;
-    r.line(fmt::format("| {} deg | {:.6f} | {:.6f} ({:+.1e}) | {} | {}, {:.1e} | {} | {:.2f} |", theta_deg, onset.speed_m_s,
-                       down.onset_speed_m_s, onset_error, r.check(fmt::format("onset at {} deg", theta_deg), onset_error, 1e-4),
-                       compared, worst, r.check(fmt::format("branch against TD at {} deg", theta_deg), worst, 3e-3), stable_to));
+    write_csv(data / fmt::format("bifurcation_{:.0f}deg_td.csv", theta_deg),
+              "speed_m_s,alpha_amplitude_deg,q2_amplitude,frequency_hz", dots);
+    const double onset_error = main.down.onset_found ? main.down.onset_speed_m_s / onset.speed_m_s - 1.0 : NAN;
+    const double placed = placed_nowhere == 0 ? std::max(worst_frequency / kFrequencyTolerance, worst_q2 / kAmplitudeTolerance) : INFINITY;
+    r.line(fmt::format("| {} deg | {:.6f} | {:.6f} ({:+.1e}) | {} | {}, {}{} | {:.1e}, {:.1e} | {} | {:.2f} |", theta_deg,
+                       onset.speed_m_s, main.down.onset_speed_m_s, onset_error,
+                       r.check(fmt::format("onset at {} deg", theta_deg), onset_error, 1e-4), on_main, on_other,
+                       placed_nowhere > 0 ? fmt::format(" ({} on none)", placed_nowhere) : "", worst_frequency, worst_q2,
+                       r.check(fmt::format("every TD cycle on a branch at {} deg", theta_deg), placed, 1.0), stable_to));
   }
   r.line();
+  for (const std::string& s : other_branches) {
+    r.line(s);
+    r.line();
+  }
   r.line("Figure `figures/bifurcation.png`: alpha amplitude against speed, the stable part of each branch solid, the");
   r.line("unstable part dashed, the time domain's settled cycles as dots; the stall onsets, the linear flutter speed");
-  r.line("and the divergence speed marked. Every branch loses stability at its top through a complex pair of");
+  r.line("and the divergence speed marked. Every main branch loses stability at its top through a complex pair of");
   r.line("Floquet multipliers (section 6), before the static divergence speed.");
   r.line();
 }

@@ -97,11 +97,14 @@ CrosscheckResult run_crosscheck(const ModelDefinition& definition, double speed_
   out.time_domain.q2 = summarize(q2, phase_q2);
   out.time_domain.alpha_deg = summarize(alpha, phase_q2);
 
-  // HB-N from the transformed cycle; if Newton does not make it in one go, by steps in N.
+  // HB-N from the transformed cycle, all its harmonics (a cycle rich in harmonics, whose first
+  // harmonics alone would lead Newton to another solution); failing that from its first
+  // harmonics; failing that by steps in N.
   HbnOptions hb_options;
   hb_options.harmonics = options.harmonics;
   const HarmonicBalanceN hbn(definition, speed_m_s, hb_options);
-  out.hbn = hbn.solve(hbn.guess_from_limit_cycle(out.td.cycle));
+  out.hbn = hbn.solve(hbn.guess_from_samples(s, out.td.cycle.reduced_frequency));
+  if (!out.hbn.converged()) out.hbn = hbn.solve(hbn.guess_from_limit_cycle(out.td.cycle));
   if (!out.hbn.converged()) {
     HbnSolution start = HarmonicBalanceN(definition, speed_m_s, HbnOptions{1}).guess_from_limit_cycle(out.td.cycle);
     for (int n = 1; n <= options.harmonics; n = n < options.harmonics ? std::min(2 * n, options.harmonics) : n + 1) {

@@ -46,19 +46,19 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
   for (const Fold& f : c.folds) branch.fold_speeds_m_s.push_back(f.parameter);
   for (const ContinuationPoint& p : c.points) {
     const double u = p.y[p.y.size() - 1];
-    HbnResult r;
-    r.solution = hbn.unpack_unknowns(p.y.head(p.y.size() - 1));
+    const HbnSolution solution = hbn.unpack_unknowns(p.y.head(p.y.size() - 1));
     LcoBranchPoint b;
     b.speed_m_s = u;
-    b.frequency_hz = r.solution.omega * u / definition.semi_chord_m() / (2.0 * std::numbers::pi);
-    b.q2_amplitude = r.solution.first_harmonic(r.solution.q2);
+    b.frequency_hz = solution.omega * u / definition.semi_chord_m() / (2.0 * std::numbers::pi);
+    b.q2_amplitude = solution.first_harmonic(solution.q2);
     // alpha_ref's harmonics follow from the modal coefficients alone: hbn serves every speed.
-    const FourierCoefficients alpha = hbn.alpha_coefficients(r.solution);
+    const FourierCoefficients alpha = hbn.alpha_coefficients(solution);
     b.alpha_mean_deg = alpha[0] * 180.0 / std::numbers::pi;
     b.alpha_amplitude_deg = std::hypot(alpha[1], alpha[2]) * 180.0 / std::numbers::pi;
     b.stability_known = options.stability && std::isfinite(p.stability_measure);
     b.stable = p.stable;
     b.largest_multiplier = p.stability_measure;
+    b.solution = solution;
     branch.points.push_back(b);
   }
   // The onset: amplitude -> 0, from the last three points that still oscillate.

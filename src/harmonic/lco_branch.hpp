@@ -30,6 +30,7 @@ struct LcoBranchPoint {
   bool stability_known = false;
   bool stable = false;
   double largest_multiplier = 0.0;  ///< modulus of the largest nontrivial Floquet multiplier
+  HbnSolution solution;  ///< the HB-N state (e.g. to correct at another speed or N)
 };
 
 struct LcoBranch {
