@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "integrators/speed_sweep.hpp"
 #include "integrators/time_simulation.hpp"
 #include "test_cases.hpp"
 
@@ -52,6 +53,40 @@ TEST(IntegratorBackends, AgreeWithCvodeAtTheBenchmarkTolerances) {
   for (IntegratorKind kind : kOdeintKinds) {
     SCOPED_TRACE(to_string(kind));
     expect_same_cycle(reference, run(kind, 14.0, 1e-8, 1e-10, 1e-5), 1e-6);
+  }
+}
+
+TEST(IntegratorBackends, SweepOutcomesEqualCvodesAtEverySpeed) {
+  // A sweep as `sweep --method td` runs it (the case file's tolerances: rtol 1e-8, settle
+  // tolerance 1e-5), 8 to 17 m/s: decay, the cycles and divergence. The same outcome at every
+  // speed; a cycle's amplitude and frequency agree to the settle tolerance, which is how well
+  // each run knows them (observed ~3e-7 over 100 speeds).
+  Disturbance disturbance;
+  disturbance.q << 0.02, 0.0;
+  SimulationOptions options;
+  options.cvode.relative_tolerance = 1e-8;
+  options.cvode.absolute_tolerance = 1e-10;
+  options.settle_tolerance = 1e-5;
+  options.record_history = false;
+  std::vector<double> speeds;
+  for (int i = 0; i < 19; ++i) speeds.push_back(8.0 + 0.5 * i);
+  const ModelDefinition wing = testing::stall_flutter_wing(8.0);
+  auto sweep = [&](IntegratorKind kind) {
+    SimulationOptions o = options;
+    o.integrator = kind;
+    return sweep_time_domain(wing, speeds, disturbance, o, SweepOptions{});
+  };
+  const std::vector<SweepPoint> reference = sweep(IntegratorKind::kCvode);
+  int cycles = 0;
+  for (const SweepPoint& p : reference) cycles += p.summary.outcome == Outcome::kLimitCycle ? 1 : 0;
+  ASSERT_GE(cycles, 8);  // the range covers the branch
+  for (const IntegratorKind kind : kOdeintKinds) {
+    const std::vector<SweepPoint> points = sweep(kind);
+    ASSERT_EQ(points.size(), reference.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      SCOPED_TRACE(std::string(to_string(kind)) + " at " + std::to_string(speeds[i]) + " m/s");
+      expect_same_cycle(reference[i].summary, points[i].summary, 1e-5);
+    }
   }
 }
 
