@@ -163,15 +163,17 @@ void check_step_size(double t, double h) {
   if (t + h == t) throw std::runtime_error("the step size fell below the resolution of t");
 }
 
-// Dormand-Prince 5(4), odeint's FSAL error stepper, with its native 4th-order continuous
-// extension (which reads the stages of the last step: interpolation follows an accepted try).
-template <class State>
-class Dopri5Stepper final : public OdeintIntegrator::Stepper {
+// The step loop of an embedded pair: tries until the controller accepts, keeping y, y' at
+// both ends of the last step. Derived supplies try_step(h) (x_try_ and error_ from (t1_,
+// x1_, f1_)) and accepted() (the new end derivative into f1_, and its own bookkeeping).
+template <class State, class Derived>
+class EmbeddedPairStepper : public OdeintIntegrator::Stepper {
  public:
-  Dopri5Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
+  EmbeddedPairStepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count,
+                      double error_order, double beta)
       : rhs_{&system, n, &rhs_count},
-        control_(o, 5.0, 0.04),
-        x0_(make_state<State>(n)), f0_(x0_), x1_(x0_), f1_(x0_), x_try_(x0_), f_try_(x0_), error_(x0_) {}
+        control_(o, error_order, beta),
+        x0_(make_state<State>(n)), f0_(x0_), x1_(x0_), f1_(x0_), x_try_(x0_), error_(x0_) {}
 
   void reset(double t, std::span<const double> y, double dt) override {
     std::copy(y.begin(), y.end(), x1_.begin());
@@ -186,65 +188,7 @@ class Dopri5Stepper final : public OdeintIntegrator::Stepper {
     derivative_current_ = true;
     for (long rejected = 0;; ++rejected) {
       const double h = dt_;
-      rk_.do_step(rhs_, x1_, f1_, t1_, x_try_, f_try_, h, error_);
-      const double err = control_.error(x1_, x_try_, error_, rhs_.n);
-      if (!std::isfinite(err)) throw NonFiniteTry{t1_};
-      if (control_.judge(err, h, dt_)) {
-        std::swap(x0_, x1_);
-        std::swap(x1_, x_try_);
-        std::swap(f0_, f1_);
-        std::swap(f1_, f_try_);  // FSAL: the end derivative is the next step's first stage
-        t0_ = t1_;
-        t1_ += h;
-        return rejected;
-      }
-      if (rejected + 1 >= kMaxRejectionsInARow) throw std::runtime_error("500 step size reductions in a row");
-      check_step_size(t1_, dt_);
-    }
-  }
-  [[nodiscard]] double time() const override { return t1_; }
-  [[nodiscard]] double next_step() const override { return dt_; }
-  [[nodiscard]] std::span<const double> state() const override { return {x1_.data(), rhs_.n}; }
-  void interpolate(double t, std::span<double> out) override {
-    rk_.calc_state(t, x_try_, x0_, f0_, t0_, x1_, f1_, t1_);
-    std::copy_n(x_try_.begin(), rhs_.n, out.begin());
-  }
-
- private:
-  odeint::runge_kutta_dopri5<State> rk_;
-  Rhs<State> rhs_;
-  StepSizeController control_;
-  State x0_, f0_, x1_, f1_;     // y, y' at the last step's ends
-  State x_try_, f_try_, error_;  // the try; x_try_ is scratch between tries
-  double t0_ = 0.0, t1_ = 0.0, dt_ = 0.0;
-  bool derivative_current_ = false;  // f1_ = f(t1_, x1_)
-};
-
-// Runge-Kutta-Fehlberg 7(8), odeint's error stepper, which has no continuous extension:
-// dense output is Hermite interpolation on the step's end points.
-template <class State>
-class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
- public:
-  Fehlberg78Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
-      : rhs_{&system, n, &rhs_count},
-        control_(o, 8.0, 0.0),  // beta = 0 as in Hairer's DOP853
-        x0_(make_state<State>(n)), f0_(x0_), a0_(x0_), x1_(x0_), f1_(x0_), a1_(x0_),
-        x_try_(x0_), error_(x0_), work_(x0_) {}
-
-  void reset(double t, std::span<const double> y, double dt) override {
-    std::copy(y.begin(), y.end(), x1_.begin());
-    t0_ = t1_ = t;
-    dt_ = dt;
-    derivative_current_ = false;
-    control_.reset();
-  }
-  void shorten_next_step(double dt) override { dt_ = dt; }
-  long advance() override {
-    if (!derivative_current_) rhs_(x1_, f1_, t1_);
-    derivative_current_ = true;
-    for (long rejected = 0;; ++rejected) {
-      const double h = dt_;
-      rk_.do_step(rhs_, x1_, f1_, t1_, x_try_, h, error_);
+      static_cast<Derived*>(this)->try_step(h);
       const double err = control_.error(x1_, x_try_, error_, rhs_.n);
       if (!std::isfinite(err)) throw NonFiniteTry{t1_};
       if (control_.judge(err, h, dt_)) {
@@ -253,9 +197,8 @@ class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
         std::swap(f0_, f1_);
         t0_ = t1_;
         t1_ += h;
-        second_derivatives_ = derivative_current_ = false;
-        // The end derivative serves the interpolation and is the next step's first stage.
-        rhs_(x1_, f1_, t1_);
+        derivative_current_ = false;
+        static_cast<Derived*>(this)->accepted();
         derivative_current_ = true;
         return rejected;
       }
@@ -266,6 +209,54 @@ class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
   [[nodiscard]] double time() const override { return t1_; }
   [[nodiscard]] double next_step() const override { return dt_; }
   [[nodiscard]] std::span<const double> state() const override { return {x1_.data(), rhs_.n}; }
+
+ protected:
+  Rhs<State> rhs_;
+  StepSizeController control_;
+  State x0_, f0_, x1_, f1_;  // y, y' at the last step's ends
+  State x_try_, error_;      // the try; x_try_ is scratch between tries
+  double t0_ = 0.0, t1_ = 0.0, dt_ = 0.0;
+  bool derivative_current_ = false;  // f1_ = f(t1_, x1_)
+};
+
+// Dormand-Prince 5(4), odeint's FSAL error stepper, with its native 4th-order continuous
+// extension (which reads the stages of the last step: interpolation follows an accepted try).
+template <class State>
+class Dopri5Stepper final : public EmbeddedPairStepper<State, Dopri5Stepper<State>> {
+  using Base = EmbeddedPairStepper<State, Dopri5Stepper<State>>;
+
+ public:
+  Dopri5Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
+      : Base(system, n, o, rhs_count, 5.0, 0.04), f_try_(this->x0_) {}
+
+  void interpolate(double t, std::span<double> out) override {
+    rk_.calc_state(t, this->x_try_, this->x0_, this->f0_, this->t0_, this->x1_, this->f1_, this->t1_);
+    std::copy_n(this->x_try_.begin(), this->rhs_.n, out.begin());
+  }
+
+ private:
+  friend Base;
+  void try_step(double h) {
+    rk_.do_step(this->rhs_, this->x1_, this->f1_, this->t1_, this->x_try_, f_try_, h, this->error_);
+  }
+  void accepted() { std::swap(this->f1_, f_try_); }  // FSAL: the try's end derivative
+
+  odeint::runge_kutta_dopri5<State> rk_;
+  State f_try_;
+};
+
+// Runge-Kutta-Fehlberg 7(8), odeint's error stepper, which has no continuous extension:
+// dense output is Hermite interpolation on the step's end points.
+template <class State>
+class Fehlberg78Stepper final : public EmbeddedPairStepper<State, Fehlberg78Stepper<State>> {
+  using Base = EmbeddedPairStepper<State, Fehlberg78Stepper<State>>;
+  using Base::f0_, Base::f1_, Base::rhs_, Base::t0_, Base::t1_, Base::x0_, Base::x1_;
+
+ public:
+  Fehlberg78Stepper(OdeSystem& system, std::size_t n, const OdeintOptions& o, long& rhs_count)
+      : Base(system, n, o, rhs_count, 8.0, 0.0),  // beta = 0 as in Hairer's DOP853
+        a0_(x0_), a1_(x0_), work_(x0_) {}
+
   void interpolate(double t, std::span<double> out) override {
     const double h = t1_ - t0_, s = (t - t0_) / h, r = 1.0 - s;
     if (!second_derivatives_) {
@@ -296,6 +287,14 @@ class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
   }
 
  private:
+  friend Base;
+  void try_step(double h) { rk_.do_step(rhs_, x1_, f1_, t1_, this->x_try_, h, this->error_); }
+  void accepted() {
+    second_derivatives_ = false;
+    // The end derivative serves the interpolation and is the next step's first stage.
+    rhs_(x1_, f1_, t1_);
+  }
+
   // a = (f(t + d, x + d f) - f) / d with d = sqrt(eps) h towards the inside of the step
   // (h < 0 at its end): truncation and rounding errors both ~1e-8 relative.
   bool second_derivative(double t, const State& x, const State& f, State& a, double h) {
@@ -311,12 +310,8 @@ class Fehlberg78Stepper final : public OdeintIntegrator::Stepper {
   }
 
   odeint::runge_kutta_fehlberg78<State> rk_;
-  Rhs<State> rhs_;
-  StepSizeController control_;
-  State x0_, f0_, a0_, x1_, f1_, a1_;  // y, y', y'' at the last step's ends
-  State x_try_, error_, work_;         // the try; scratch
-  double t0_ = 0.0, t1_ = 0.0, dt_ = 0.0;
-  bool derivative_current_ = false;  // f1_ = f(t1_, x1_)
+  State a0_, a1_;  // y'' at the last step's ends
+  State work_;     // scratch
   bool second_derivatives_ = false;  // a0_, a1_ belong to the last step
   bool quintic_ = false;
 };
