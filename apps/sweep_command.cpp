@@ -26,9 +26,11 @@
 #include "case_file.hpp"
 #include "harmonic/harmonic_balance_n.hpp"
 #include "harmonic/lco_branch.hpp"
+#include "harmonic/report_harmonic_balance.hpp"
 #include "integrators/speed_sweep.hpp"
 #include "integrators/time_simulation.hpp"
 #include "model/linear_stability.hpp"
+#include "model/static_deviation.hpp"
 #include "model/static_equilibrium.hpp"
 #include "output_files.hpp"
 #include "plots.hpp"
@@ -172,7 +174,8 @@ struct Row {
 /// What the branch at one root angle came to.
 struct BranchSummary {
   bool requested = false;
-  std::optional<double> start_speed_m_s;  ///< the time-domain cycle it started from
+  std::optional<double> start_speed_m_s;  ///< the speed of the solution it started from
+  std::string start;                      ///< which solution: a time-domain cycle, the flutter point
   std::string message;                    ///< why there is no branch; empty when there is one
   LcoBranch down, up;
   std::vector<LcoBranchPoint> points;  ///< cycles inside the speed range, in branch order
@@ -221,9 +224,112 @@ HbnResult solve_from_cycle(const ModelDefinition& model, double speed_m_s, const
   return r;
 }
 
-/// The HB-N branch through the first time-domain limit cycles of the range, continued down and
-/// up to the ends of the range (both directions at once when there are threads for it), with
-/// Floquet stability at every point.
+/// The branch's start at the linear flutter point, where a branch without a time-domain cycle
+/// (a subcritical one: all of it unstable) leaves the equilibrium: the report's HB-1 from the
+/// flutter mode at the amplitude that takes alpha a quarter past the stall margin (below it
+/// the equilibrium at the flutter speed is neutral: no nonlinearity acts), then HB-N from it.
+/// Needs the break-point polar (HB-1's); `why` says why there is no start.
+std::optional<HbnResult> solve_at_flutter_point(const ModelDefinition& model, int harmonics, std::string& why) {
+  if (model.aero.polar.kind != PolarDefinition::Kind::kBreakPoint) {
+    why = "the start at the linear flutter point needs the report's HB-1, i.e. a break-point polar";
+    return std::nullopt;
+  }
+  const ReportHarmonicBalance report(model);
+  const Hb1Result unit = report.linear_flutter_guess(1.0);
+  if (!unit.converged() || !(unit.alpha_amplitude_deg > 0.0)) {
+    why = "no linear flutter point to start from: " + unit.message;
+    return std::nullopt;
+  }
+  const double stall_deg = make_static_deviation(model.aero).stall_angle() * kDegPerRad;
+  const double margin_deg = std::max(stall_deg - std::abs(unit.alpha_mean_deg), 0.1);
+  const double q2s = 1.25 * margin_deg / unit.alpha_amplitude_deg;
+  const Hb1Result hb1 = report.solve_amplitude(q2s, report.linear_flutter_guess(q2s).state, HarmonicBalanceOptions{});
+  if (!hb1.converged()) {
+    why = fmt::format("HB-1 from the linear flutter point at q2s = {:.4g}: {}", q2s, hb1.message);
+    return std::nullopt;
+  }
+  HbnOptions options;
+  options.harmonics = harmonics;
+  const HarmonicBalanceN hbn(model, hb1.speed_m_s, options);
+  const HbnResult r = hbn.solve(hbn.guess_from_report(hb1.state));
+  if (!r.converged()) {
+    why = fmt::format("HB-{} from HB-1 at {:.6g} m/s: {}", harmonics, hb1.speed_m_s, r.message);
+    return std::nullopt;
+  }
+  return r;
+}
+
+/// Continues the branch through `start` (at `speed`) down and up, to the ends of the range
+/// (both directions at once when there are threads for it), with Floquet stability at every
+/// point; `parameter_max` may lie beyond the range when the start does.
+void continue_through(const ModelDefinition& model, double speed, const HbnSolution& start, const Range& range,
+                    double parameter_max, int harmonics, int threads, BranchSummary& b) {
+  LcoBranchOptions o;
+  o.harmonics = harmonics;
+  o.stability = true;
+  // Steps of at most a fortieth of the range (0.01 to 0.25 m/s): a smooth curve, and points
+  // close enough for linear interpolation between them to 1e-3 or so.
+  const double step = std::clamp((range.to - range.from) / 40.0, 0.01, 0.25);
+  o.continuation.max_step = step;
+  o.continuation.initial_step = std::min(0.05, step);
+  o.continuation.max_points = 100 + static_cast<int>(4.0 * (range.to - range.from) / step);
+  o.continuation.parameter_min = range.from;
+  o.continuation.parameter_max = parameter_max;
+  // Down to the onset (then once more in fine steps, for where it is), and up: independent.
+  auto down = [&] {
+    b.down = continue_lco_branch(model, speed, start, -1.0, o);
+    // Ended at zero amplitude (the onset) rather than at the range's end?
+    if (b.down.points.empty() || b.down.points.back().q2_amplitude >= o.minimum_q2_amplitude) return;
+    // At least ten steps to the end, so that the last three points with an amplitude are
+    // close to it (the extrapolation is quadratic).
+    const double distance = std::abs(speed - b.down.points.back().speed_m_s);
+    LcoBranchOptions fine = o;
+    fine.stability = false;
+    fine.continuation.max_step = std::clamp(distance / 10.0, 1e-4, 0.05);
+    fine.continuation.initial_step = fine.continuation.max_step;
+    fine.continuation.max_points = 100 + static_cast<int>(4.0 * distance / fine.continuation.max_step);
+    const LcoBranch refined = continue_lco_branch(model, speed, start, -1.0, fine);
+    if (refined.onset_found) {
+      b.onset_speed_m_s = refined.onset_speed_m_s;
+    } else if (b.down.onset_found) {
+      b.onset_speed_m_s = b.down.onset_speed_m_s;
+    }
+  };
+  auto up = [&] { b.up = continue_lco_branch(model, speed, start, 1.0, o); };
+  if (threads > 1) {
+    std::exception_ptr failure;
+    {
+      const std::jthread worker([&] {
+        try {
+          up();
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      });
+      down();
+    }  // joined
+    if (failure) std::rethrow_exception(failure);
+  } else {
+    down();
+    up();
+  }
+  // Low end to high end along the branch: the down part reversed, then the up part without
+  // its first point (the start, which the down part already has).
+  std::vector<LcoBranchPoint> all(b.down.points.rbegin(), b.down.points.rend());
+  if (!b.up.points.empty()) all.insert(all.end(), b.up.points.begin() + 1, b.up.points.end());
+  // The rows: the cycles inside the range; a point whose amplitude has vanished is the static
+  // equilibrium where the branch ended (its onset), not a cycle.
+  const double slack = 1e-9 * std::max(1.0, range.to);
+  for (const LcoBranchPoint& q : all) {
+    if (q.speed_m_s >= range.from - slack && q.speed_m_s <= range.to + slack &&
+        q.q2_amplitude >= o.minimum_q2_amplitude) {
+      b.points.push_back(q);
+    }
+  }
+}
+
+/// The HB-N branch through the first time-domain limit cycles of the range; without one, from
+/// the linear flutter point (the onset of a branch that has no stable cycle to find).
 BranchSummary continue_branch_from(const ModelDefinition& model, const std::vector<SweepPoint>& td,
                                    const Range& range, int harmonics, int threads) {
   BranchSummary b;
@@ -240,75 +346,33 @@ BranchSummary continue_branch_from(const ModelDefinition& model, const std::vect
       continue;
     }
     b.start_speed_m_s = p.speed_m_s;
-    LcoBranchOptions o;
-    o.harmonics = harmonics;
-    o.stability = true;
-    // Steps of at most a fortieth of the range (0.01 to 0.25 m/s): a smooth curve, and points
-    // close enough for linear interpolation between them to 1e-3 or so.
-    const double step = std::clamp((range.to - range.from) / 40.0, 0.01, 0.25);
-    o.continuation.max_step = step;
-    o.continuation.initial_step = std::min(0.05, step);
-    o.continuation.max_points = 100 + static_cast<int>(4.0 * (range.to - range.from) / step);
-    o.continuation.parameter_min = range.from;
-    o.continuation.parameter_max = range.to;
-    // Down to the onset (then once more in fine steps, for where it is), and up: independent.
-    auto down = [&] {
-      b.down = continue_lco_branch(model, p.speed_m_s, start.solution, -1.0, o);
-      // Ended at zero amplitude (the onset) rather than at the range's end?
-      if (b.down.points.empty() || b.down.points.back().q2_amplitude >= o.minimum_q2_amplitude) return;
-      // At least ten steps to the end, so that the last three points with an amplitude are
-      // close to it (the extrapolation is quadratic).
-      const double distance = std::abs(p.speed_m_s - b.down.points.back().speed_m_s);
-      LcoBranchOptions fine = o;
-      fine.stability = false;
-      fine.continuation.max_step = std::clamp(distance / 10.0, 1e-4, 0.05);
-      fine.continuation.initial_step = fine.continuation.max_step;
-      fine.continuation.max_points = 100 + static_cast<int>(4.0 * distance / fine.continuation.max_step);
-      const LcoBranch refined = continue_lco_branch(model, p.speed_m_s, start.solution, -1.0, fine);
-      if (refined.onset_found) {
-        b.onset_speed_m_s = refined.onset_speed_m_s;
-      } else if (b.down.onset_found) {
-        b.onset_speed_m_s = b.down.onset_speed_m_s;
-      }
-    };
-    auto up = [&] { b.up = continue_lco_branch(model, p.speed_m_s, start.solution, 1.0, o); };
-    if (threads > 1) {
-      std::exception_ptr failure;
-      {
-        const std::jthread worker([&] {
-          try {
-            up();
-          } catch (...) {
-            failure = std::current_exception();
-          }
-        });
-        down();
-      }  // joined
-      if (failure) std::rethrow_exception(failure);
-    } else {
-      down();
-      up();
-    }
-    // Low end to high end along the branch: the down part reversed, then the up part without
-    // its first point (the start, which the down part already has).
-    std::vector<LcoBranchPoint> all(b.down.points.rbegin(), b.down.points.rend());
-    if (!b.up.points.empty()) all.insert(all.end(), b.up.points.begin() + 1, b.up.points.end());
-    // The rows: the cycles inside the range; a point whose amplitude has vanished is the static
-    // equilibrium where the branch ended (its onset), not a cycle.
-    const double slack = 1e-9 * std::max(1.0, range.to);
-    for (const LcoBranchPoint& q : all) {
-      if (q.speed_m_s >= range.from - slack && q.speed_m_s <= range.to + slack &&
-          q.q2_amplitude >= o.minimum_q2_amplitude) {
-        b.points.push_back(q);
-      }
-    }
+    b.start = fmt::format("the time-domain cycle at {:.6g} m/s", p.speed_m_s);
+    continue_through(model, p.speed_m_s, start.solution, range, range.to, harmonics, threads, b);
     return b;
   }
-  if (candidates == 0) {
-    b.message = fmt::format("no starting point: the time domain settled into no limit cycle between {:.6g} and {:.6g} m/s",
-                            range.from, range.to);
-  } else {
-    b.message = "no starting point: HB-N did not converge from the time-domain cycles: " + tried;
+  const std::string no_cycle =
+      candidates == 0 ? fmt::format("the time domain settled into no limit cycle between {:.6g} and {:.6g} m/s",
+                                    range.from, range.to)
+                      : "HB-N did not converge from the time-domain cycles: " + tried;
+  std::string why;
+  const std::optional<HbnResult> flutter = solve_at_flutter_point(model, harmonics, why);
+  if (!flutter) {
+    b.message = fmt::format("no starting point: {}; {}", no_cycle, why);
+    return b;
+  }
+  b.start_speed_m_s = flutter->speed_m_s;
+  b.start = fmt::format("the linear flutter point, past the stall margin (HB-{} at {:.6g} m/s, alpha amplitude "
+                        "{:.3g} deg), since {}",
+                        harmonics, flutter->speed_m_s, flutter->alpha_amplitude_deg, no_cycle);
+  continue_through(model, flutter->speed_m_s, flutter->solution, range, std::max(range.to, flutter->speed_m_s + 1.0),
+                   harmonics, threads, b);
+  // The onset is the flutter point itself, which the branch's low-amplitude end approaches.
+  b.onset_speed_m_s.reset();
+  if (b.up.onset_found && b.up.onset_speed_m_s >= range.from && b.up.onset_speed_m_s <= range.to) {
+    b.onset_speed_m_s = b.up.onset_speed_m_s;
+  }
+  if (b.points.empty()) {
+    b.message = fmt::format("the branch from {} has no cycle between {:.6g} and {:.6g} m/s", b.start, range.from, range.to);
   }
   return b;
 }
@@ -437,6 +501,7 @@ ordered_json sweep_json(const SweepResult& r) {
     ordered_json o;
     o["harmonics"] = r.harmonics;
     o["start_speed_m_s"] = json_value(b.start_speed_m_s);
+    o["start"] = b.start_speed_m_s ? ordered_json(b.start) : ordered_json(nullptr);
     o["points"] = b.points.size();
     o["onset_speed_m_s"] = json_value(b.onset_speed_m_s);
     ordered_json folds = ordered_json::array();
@@ -473,7 +538,7 @@ std::string sweep_report(const SweepResult& r) {
       const AngleResult& a = r.angles[i];
       const BranchSummary& b = a.branch;
       const std::string head = i == 0 ? fmt::format("HB-{} branch", r.harmonics) : "";
-      if (!b.start_speed_m_s) {
+      if (!b.start_speed_m_s || b.points.empty()) {
         s += fmt::format("{:18}{:g} deg: {}\n", head, a.root_angle_deg, b.message);
         continue;
       }
@@ -481,9 +546,11 @@ std::string sweep_report(const SweepResult& r) {
       for (const LcoBranch* part : {&b.down, &b.up}) {
         for (const double u : part->fold_speeds_m_s) folds += fmt::format("{}{:.6g}", folds.empty() ? "" : ", ", u);
       }
-      s += fmt::format("{:18}{:g} deg: from the time-domain cycle at {:.6g} m/s, {} point{} in the range{}{}; "
+      std::size_t stable = 0;
+      for (const LcoBranchPoint& p : b.points) stable += p.stability_known && p.stable ? 1 : 0;
+      s += fmt::format("{:18}{:g} deg: from {}, {} point{} in the range ({} stable){}{}; "
                        "low end: {}; high end: {}\n",
-                       head, a.root_angle_deg, *b.start_speed_m_s, b.points.size(), b.points.size() == 1 ? "" : "s",
+                       head, a.root_angle_deg, b.start, b.points.size(), b.points.size() == 1 ? "" : "s", stable,
                        b.onset_speed_m_s ? fmt::format(", onset {:.6g} m/s", *b.onset_speed_m_s) : "",
                        folds.empty() ? "" : ", folds at " + folds + " m/s", b.down.termination, b.up.termination);
     }

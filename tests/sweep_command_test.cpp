@@ -140,22 +140,44 @@ TEST_F(SweepCommandTest, TimeDomainAndHarmonicBalanceAgreeOnTheStallFlutterCase)
   EXPECT_NEAR(branch.at("onset_speed_m_s").get<double>() / onset, 1.0, 1e-4);
 }
 
-TEST_F(SweepCommandTest, AtZeroRootAngleTheTimeDomainFindsNoCycle) {
+TEST_F(SweepCommandTest, AtZeroRootAngleTheTimeDomainFindsNoCycleAndTheBranchIsUnstable) {
+  // The shipped wing with no mean incidence: the time domain decays at every speed; the branch,
+  // with no cycle to start from, starts at the linear flutter point (22.8 m/s) and comes down
+  // in speed as its amplitude grows (subcritical): every point whose stability is known is
+  // unstable, and the sweep's rows and text say so.
   const RunResult r = run({"sweep", shipped_case("stall-flutter-lco.toml"), "--speeds", "8:17:4", "--root-angles-deg",
                            "0", "--method", "both", "--out", path("s.csv"), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Csv csv = read_csv(path("s.csv"));
-  ASSERT_EQ(csv.rows.size(), 4u);  // td only: no cycle to start a branch from
-  for (const std::vector<std::string>& row : csv.rows) {
+  ASSERT_GT(csv.rows.size(), 20u);
+  int unstable = 0;
+  double previous_speed = 0.0, previous_amplitude = INFINITY;
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    const std::vector<std::string>& row = csv.rows[i];
     EXPECT_EQ(number(row[0]), 0.0);
-    EXPECT_EQ(row[2], "td");
-    EXPECT_TRUE(row[3] == "decayed" || row[3] == "diverged") << row[1] << " m/s: " << row[3];
+    if (i < 4) {
+      EXPECT_EQ(row[2], "td");
+      EXPECT_TRUE(row[3] == "decayed" || row[3] == "diverged") << row[1] << " m/s: " << row[3];
+      continue;
+    }
+    EXPECT_EQ(row[2], "hb");
+    EXPECT_NE(row[8], "1") << row[1] << " m/s: a stable branch point";
+    unstable += row[8] == "0" ? 1 : 0;
+    // In branch order from the low end: the speed rises as the amplitude falls.
+    EXPECT_GT(number(row[1]), previous_speed);
+    EXPECT_LT(number(row[6]), previous_amplitude);
+    previous_speed = number(row[1]);
+    previous_amplitude = number(row[6]);
   }
+  EXPECT_GT(unstable, static_cast<int>(csv.rows.size() - 4) / 2);
   const json j = json::parse(r.out);
   EXPECT_TRUE(j.at("stall_onset_speed_m_s").at("0").is_null());
   const json& branch = j.at("hb_branches").at("0");
-  EXPECT_TRUE(branch.at("start_speed_m_s").is_null());
-  EXPECT_NE(branch.at("message").get<std::string>().find("no limit cycle"), std::string::npos);
+  EXPECT_TRUE(branch.at("message").is_null());
+  EXPECT_NE(branch.at("start").get<std::string>().find("linear flutter point"), std::string::npos);
+  const double flutter = j.at("linear_flutter_speed_m_s").get<double>();
+  EXPECT_GT(branch.at("start_speed_m_s").get<double>(), 17.0);
+  EXPECT_LT(branch.at("start_speed_m_s").get<double>(), flutter);
 }
 
 TEST_F(SweepCommandTest, TheFileDoesNotDependOnTheThreadCount) {
