@@ -1,10 +1,7 @@
 #include "model/aeroelastic_system.hpp"
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <numbers>
-#include <string>
 
 namespace stallflutter {
 
@@ -25,10 +22,6 @@ AeroelasticSystem::AeroelasticSystem(const ModelDefinition& d, double speed_m_s)
       root_angle_(d.root_angle_rad),
       speed_(speed_m_s),
       semi_chord_(d.semi_chord_m()) {
-  if (lag_.pole_count() > kMaxLagPoles) {
-    throw std::invalid_argument("AeroelasticSystem: at most " + std::to_string(kMaxLagPoles) +
-                                " lag poles, got " + std::to_string(lag_.pole_count()));
-  }
   size_ = 4 + 3 * lag_.pole_count() + 4;
   set_region(deviation_.region(root_angle_));
   const double b_over_u = semi_chord_ / speed_;

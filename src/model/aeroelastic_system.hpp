@@ -20,7 +20,6 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
-#include <stdexcept>
 #include <span>
 #include <vector>
 
@@ -72,8 +71,6 @@ class AeroelasticSystem final : public OdeSystem {
   void events(double tau, std::span<const double> y, std::span<double> g) override;
 
   // Layout
-  static constexpr std::size_t kMaxLagPoles = 2;  ///< ONERA 1, Jones 2
-  static constexpr std::size_t kMaxStateSize = 4 + 3 * kMaxLagPoles + 4;
   [[nodiscard]] std::size_t lag_poles() const { return lag_.pole_count(); }
   [[nodiscard]] std::size_t index_q(int i) const { return static_cast<std::size_t>(i); }
   [[nodiscard]] std::size_t index_rate(int i) const { return 2 + static_cast<std::size_t>(i); }
