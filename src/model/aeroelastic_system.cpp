@@ -148,14 +148,7 @@ void AeroelasticSystem::events(double tau, std::span<const double> y, std::span<
 }
 
 void AeroelasticSystem::update_region_after_event(int event, int direction, double alpha_ref) {
-  const int last = static_cast<int>(deviation_.nodes().size());
-  if (event == kEventNodeAbove && direction > 0 && region_ < last) {
-    set_region(region_ + 1);
-  } else if (event == kEventNodeBelow && direction < 0 && region_ > 0) {
-    set_region(region_ - 1);
-  } else {
-    set_region(deviation_.region(alpha_ref));  // a grazing or reversed report: trust alpha
-  }
+  set_region(deviation_.region_after_crossing(region_, event == kEventNodeAbove, direction, alpha_ref));
 }
 
 StationOutputs AeroelasticSystem::outputs(double tau, std::span<const double> y) const {

@@ -105,14 +105,7 @@ class StallCycleSystem final : public OdeSystem {
   void start(double tau) { region_ = deviation_.region(kinematics_.motion_at(tau).alpha); }
 
   void step_region(int event, int direction, double tau) {
-    const int last = static_cast<int>(deviation_.nodes().size());
-    if (event == 1 && direction > 0 && region_ < last) {
-      ++region_;
-    } else if (event == 0 && direction < 0 && region_ > 0) {
-      --region_;
-    } else {
-      region_ = deviation_.region(kinematics_.motion_at(tau).alpha);
-    }
+    region_ = deviation_.region_after_crossing(region_, event == 1, direction, kinematics_.motion_at(tau).alpha);
   }
 
  private:

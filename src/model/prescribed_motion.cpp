@@ -57,14 +57,7 @@ void PrescribedMotionSystem::events(double tau, std::span<const double>, std::sp
 }
 
 void PrescribedMotionSystem::step_region(int event, int direction, double alpha) {
-  const int last = static_cast<int>(deviation_.nodes().size());
-  if (event == 1 && direction > 0 && region_ < last) {
-    ++region_;
-  } else if (event == 0 && direction < 0 && region_ > 0) {
-    --region_;
-  } else {
-    region_ = deviation_.region(alpha);
-  }
+  region_ = deviation_.region_after_crossing(region_, event == 1, direction, alpha);
 }
 
 LoopSample PrescribedMotionSystem::loads(double tau, std::span<const double> y) const {

@@ -77,6 +77,13 @@ double StaticDeviation::moment(double alpha, int region) const {
   return evaluate(alpha, region, nodes_, moment_values_, moment_slopes_);
 }
 
+int StaticDeviation::region_after_crossing(int region, bool node_above, int direction, double alpha) const {
+  const int last = static_cast<int>(nodes_.size());
+  if (node_above && direction > 0 && region < last) return region + 1;
+  if (!node_above && direction < 0 && region > 0) return region - 1;
+  return this->region(alpha);
+}
+
 StaticDeviation::Segment StaticDeviation::segment(int region) const {
   return {lift_slopes_[region], lift(0.0, region), moment_slopes_[region], moment(0.0, region)};
 }

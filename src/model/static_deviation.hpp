@@ -31,6 +31,10 @@ class StaticDeviation {
   [[nodiscard]] const std::vector<double>& nodes() const { return nodes_; }
   /// Region of alpha: 0 below the first node, nodes().size() above the last.
   [[nodiscard]] int region(double alpha) const;
+  /// The region after an integrator reported a node crossing: `node_above` (the node above
+  /// `region`, else the one below) crossed in `direction` (+1 upwards, -1 downwards) moves one
+  /// region on; a grazing or reversed report falls back to region(alpha).
+  [[nodiscard]] int region_after_crossing(int region, bool node_above, int direction, double alpha) const;
 
   /// dCL and dCM at alpha on the branch of `region` (extended linearly beyond its ends).
   [[nodiscard]] double lift(double alpha, int region) const;
