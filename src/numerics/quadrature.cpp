@@ -1,6 +1,8 @@
 #include "numerics/quadrature.hpp"
 
 #include <array>
+#include <cmath>
+#include <numbers>
 
 namespace stallflutter {
 namespace {
@@ -24,6 +26,37 @@ double integrate(const std::function<double(double)>& f, double a, double b, int
     }
   }
   return sum;
+}
+
+QuadratureRule gauss_legendre_rule(int n, double a, double b) {
+  QuadratureRule rule;
+  if (n < 1 || n > kMaxGaussLegendrePoints || !(a < b) || !std::isfinite(a) || !std::isfinite(b)) return rule;
+  rule.nodes.resize(static_cast<std::size_t>(n));
+  rule.weights.resize(static_cast<std::size_t>(n));
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  for (int i = 0; i < (n + 1) / 2; ++i) {  // the roots are symmetric: the positive half
+    double x = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
+    double derivative = 1.0;
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      // P_n(x) and P_n'(x) by the three-term recurrence.
+      double p0 = 1.0, p1 = x;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      derivative = n * (x * p1 - p0) / (x * x - 1.0);
+      const double step = p1 / derivative;
+      x -= step;
+      if (std::abs(step) <= 1e-15) break;  // quadratic: the next step would be rounding
+    }
+    const double w = 2.0 / ((1.0 - x * x) * derivative * derivative);
+    const auto lo = static_cast<std::size_t>(i), hi = static_cast<std::size_t>(n - 1 - i);
+    rule.nodes[lo] = mid - half * x;
+    rule.nodes[hi] = mid + half * x;
+    rule.weights[lo] = rule.weights[hi] = half * w;
+  }
+  return rule;
 }
 
 }  // namespace stallflutter

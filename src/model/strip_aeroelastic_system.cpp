@@ -1,0 +1,241 @@
+#include "model/strip_aeroelastic_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "numerics/finite.hpp"
+
+namespace stallflutter {
+
+StripAeroelasticSystem::StripAeroelasticSystem(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                               double root_angle_rad, double speed_m_s)
+    : structure_(structure),
+      lift_(aero.lift),
+      moment_(aero.moment),
+      lag_(aero.lag_model()),
+      stall_(aero.stall),
+      deviation_(make_static_deviation(aero)),
+      root_angle_(root_angle_rad),
+      speed_(speed_m_s) {
+  n_ = static_cast<std::size_t>(structure_.mode_count());
+  stations_ = static_cast<std::size_t>(structure_.station_count());
+  stall_base_ = 2 * n_ + stations_ * lag_poles();
+  size_ = stall_base_ + 4 * stations_;
+  const double b_over_u = structure_.semi_chord_m / speed_;
+  stiffness_ = structure_.stiffness_omega * (b_over_u * b_over_u);
+  damping_ = structure_.damping_omega * b_over_u;
+  const Eigen::VectorXd& w = structure_.weights;
+  lift_weight_ = w.asDiagonal() * structure_.h_qc;
+  moment_weight_ = (2.0 * w).asDiagonal() * structure_.theta;
+  // A_a: the loads per q'' (alpha' carries -H q'', the s2 terms Theta q'').
+  const Eigen::MatrixXd apparent_mass =
+      lift_weight_.transpose() * (-lift_.s1 * structure_.h_qc + lift_.s2 * structure_.theta) +
+      moment_weight_.transpose() * (-moment_.s1 * structure_.h_qc + moment_.s2 * structure_.theta);
+  effective_mass_inverse_ = (structure_.mass - apparent_mass).inverse();
+  q_.resize(static_cast<Eigen::Index>(n_));
+  v_.resize(static_cast<Eigen::Index>(n_));
+  acc_.resize(static_cast<Eigen::Index>(n_));
+  load_.resize(static_cast<Eigen::Index>(n_));
+  for (Eigen::VectorXd* v : {&alpha_, &theta_rate_, &alpha_rate_, &theta_acc_, &cl_rest_, &cm_rest_}) {
+    v->resize(static_cast<Eigen::Index>(stations_));
+  }
+  regions_.assign(stations_, deviation_.region(root_angle_));
+  segments_.assign(stations_, deviation_.segment(regions_.front()));
+}
+
+void StripAeroelasticSystem::set_gust(const Gust& gust) {
+  gust_alpha_ = gust.peak_velocity_m_s / speed_;
+  gust_start_tau_ = gust.start_s / seconds_per_tau();
+  gust_length_tau_ = gust.duration_s / seconds_per_tau();
+}
+
+double StripAeroelasticSystem::uniform_alpha(double tau) const {
+  double a = root_angle_;
+  if (gust_length_tau_ > 0.0 && tau > gust_start_tau_ && tau < gust_start_tau_ + gust_length_tau_) {
+    a += 0.5 * gust_alpha_ * (1.0 - std::cos(2.0 * std::numbers::pi * (tau - gust_start_tau_) / gust_length_tau_));
+  }
+  return a;
+}
+
+double StripAeroelasticSystem::uniform_alpha_rate(double tau) const {
+  if (gust_length_tau_ > 0.0 && tau > gust_start_tau_ && tau < gust_start_tau_ + gust_length_tau_) {
+    const double omega = 2.0 * std::numbers::pi / gust_length_tau_;
+    return 0.5 * gust_alpha_ * omega * std::sin(omega * (tau - gust_start_tau_));
+  }
+  return 0.0;
+}
+
+void StripAeroelasticSystem::station_alphas(double tau, std::span<const double> y, std::span<double> alpha) const {
+  const auto n = static_cast<Eigen::Index>(n_);
+  const Eigen::Map<const Eigen::VectorXd> q(y.data(), n), v(y.data() + n, n);
+  Eigen::Map<Eigen::VectorXd> a(alpha.data(), static_cast<Eigen::Index>(stations_));
+  a.noalias() = structure_.theta * q;
+  a.noalias() -= structure_.h_qc * v;
+  a.array() += uniform_alpha(tau);
+}
+
+// The kinematics and the loads of every station, then the accelerations: O(n N + n^2).
+void StripAeroelasticSystem::evaluate(double tau, std::span<const double> y) const {
+  const auto n = static_cast<Eigen::Index>(n_);
+  q_ = Eigen::Map<const Eigen::VectorXd>(y.data(), n);
+  v_ = Eigen::Map<const Eigen::VectorXd>(y.data() + n, n);
+  alpha_u_ = uniform_alpha(tau);
+  alpha_u_rate_ = uniform_alpha_rate(tau);
+  alpha_.noalias() = structure_.theta * q_;
+  alpha_.noalias() -= structure_.h_qc * v_;
+  alpha_.array() += alpha_u_;
+  theta_rate_.noalias() = structure_.theta * v_;
+  const std::size_t poles = lag_poles();
+  for (std::size_t s = 0; s < stations_; ++s) {
+    const auto i = static_cast<Eigen::Index>(s);
+    const double w = alpha_[i] + theta_rate_[i];
+    double circulation = lag_.direct * w;
+    for (std::size_t k = 0; k < poles; ++k) circulation += y[index_lag(s, k)];
+    const double rate_part = alpha_u_rate_ + theta_rate_[i];  // alpha_s' without its -H_s . q''
+    cl_rest_[i] = lift_.s1 * rate_part + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation + y[index_cl2(s)];
+    cm_rest_[i] = moment_.s1 * rate_part + moment_.s3 * theta_rate_[i] + moment_.a0 * circulation + y[index_cm2(s)];
+  }
+  load_.noalias() = lift_weight_.transpose() * cl_rest_;
+  load_.noalias() += moment_weight_.transpose() * cm_rest_;
+  load_.noalias() -= stiffness_ * q_;
+  load_.noalias() -= damping_ * v_;
+  acc_.noalias() = effective_mass_inverse_ * load_;
+  alpha_rate_.noalias() = structure_.theta * v_;
+  alpha_rate_.noalias() -= structure_.h_qc * acc_;
+  alpha_rate_.array() += alpha_u_rate_;
+  theta_acc_.noalias() = structure_.theta * acc_;
+}
+
+bool StripAeroelasticSystem::rhs(double tau, std::span<const double> y, std::span<double> ydot) {
+  ++rhs_calls_;
+  evaluate(tau, y);
+  for (std::size_t k = 0; k < n_; ++k) {
+    ydot[k] = v_[static_cast<Eigen::Index>(k)];
+    ydot[n_ + k] = acc_[static_cast<Eigen::Index>(k)];
+  }
+  const std::size_t poles = lag_poles();
+  for (std::size_t s = 0; s < stations_; ++s) {
+    const auto i = static_cast<Eigen::Index>(s);
+    const double w = alpha_[i] + theta_rate_[i];
+    for (std::size_t k = 0; k < poles; ++k) {
+      const std::size_t z = index_lag(s, k);
+      ydot[z] = -lag_.poles[k] * y[z] + lag_.residues[k] * w;
+    }
+    // Cz2'' + r1 Cz2' + r2 Cz2 = -r2 dCz - r3 dCz', the r's at the station's instantaneous dCz.
+    const StaticDeviation::Segment& g = segments_[s];
+    const double dcl = g.lift_slope * alpha_[i] + g.lift_at_zero, dcm = g.moment_slope * alpha_[i] + g.moment_at_zero;
+    const double dcl_rate = g.lift_slope * alpha_rate_[i], dcm_rate = g.moment_slope * alpha_rate_[i];
+    const std::size_t l = index_cl2(s), m = index_cm2(s);
+    ydot[l] = y[l + 1];
+    ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] - stall_.r2(dcl) * (y[l] + dcl) - stall_.r3(dcl) * dcl_rate;
+    ydot[m] = y[m + 1];
+    ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] - stall_.r2(dcm) * (y[m] + dcm) - stall_.r3(dcm) * dcm_rate;
+  }
+  return all_finite(ydot.first(size_));
+}
+
+void StripAeroelasticSystem::events(double tau, std::span<const double> y, std::span<double> g) {
+  station_alphas(tau, y, std::span<double>(alpha_.data(), stations_));
+  const std::vector<double>& nodes = deviation_.nodes();
+  const int last = static_cast<int>(nodes.size());
+  double alpha_max_squared = 0.0;
+  for (std::size_t s = 0; s < stations_; ++s) {
+    const double a = alpha_[static_cast<Eigen::Index>(s)];
+    const int r = regions_[s];
+    // A region with no node on one side gets a function that never vanishes.
+    g[2 * s] = r > 0 ? a - nodes[static_cast<std::size_t>(r - 1)] : 1.0;
+    g[2 * s + 1] = r < last ? a - nodes[static_cast<std::size_t>(r)] : -1.0;
+    alpha_max_squared = std::max(alpha_max_squared, a * a);
+  }
+  double q_squared = 0.0;
+  for (std::size_t k = 0; k < n_; ++k) q_squared += y[k] * y[k];
+  g[event_section()] = y[index_rate(section_mode_)];
+  g[event_alpha_limit()] = alpha_limit_ * alpha_limit_ - alpha_max_squared;
+  g[event_modal_limit()] = modal_limit_ * modal_limit_ - q_squared;
+}
+
+void StripAeroelasticSystem::cross(std::size_t event, int direction, double tau, std::span<const double> y) {
+  if (event >= 2 * stations_) return;  // section and limits: observed, nothing switches
+  const std::size_t s = event / 2;
+  station_alphas(tau, y, std::span<double>(alpha_.data(), stations_));
+  regions_[s] = deviation_.region_after_crossing(regions_[s], event % 2 == 1, direction,
+                                                 alpha_[static_cast<Eigen::Index>(s)]);
+  segments_[s] = deviation_.segment(regions_[s]);
+}
+
+double StripAeroelasticSystem::switching_gradient(double tau, std::span<const double> y, std::size_t k,
+                                                  std::span<double> gradient) {
+  if (k >= 2 * stations_) return PiecewiseOdeSystem::switching_gradient(tau, y, k, gradient);
+  // g = alpha_s - node: linear in q and q', and in tau through the gust only.
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  const auto s = static_cast<Eigen::Index>(k / 2);
+  for (std::size_t j = 0; j < n_; ++j) {
+    gradient[j] = structure_.theta(s, static_cast<Eigen::Index>(j));
+    gradient[n_ + j] = -structure_.h_qc(s, static_cast<Eigen::Index>(j));
+  }
+  return uniform_alpha_rate(tau);
+}
+
+void StripAeroelasticSystem::set_regions_from_state(double tau, std::span<const double> y) {
+  station_alphas(tau, y, std::span<double>(alpha_.data(), stations_));
+  for (std::size_t s = 0; s < stations_; ++s) {
+    regions_[s] = deviation_.region(alpha_[static_cast<Eigen::Index>(s)]);
+    segments_[s] = deviation_.segment(regions_[s]);
+  }
+}
+
+std::vector<double> StripAeroelasticSystem::steady_state(const Eigen::VectorXd& q) {
+  std::vector<double> y(size_, 0.0);
+  for (std::size_t k = 0; k < n_; ++k) y[k] = q[static_cast<Eigen::Index>(k)];
+  set_regions_from_state(0.0, y);
+  for (std::size_t s = 0; s < stations_; ++s) {
+    const double a = alpha_[static_cast<Eigen::Index>(s)];  // = w_s at rest
+    for (std::size_t k = 0; k < lag_poles(); ++k) y[index_lag(s, k)] = lag_.residues[k] / lag_.poles[k] * a;
+    y[index_cl2(s)] = -deviation_.lift(a, regions_[s]);
+    y[index_cm2(s)] = -deviation_.moment(a, regions_[s]);
+  }
+  return y;
+}
+
+void StripAeroelasticSystem::station_outputs(double tau, std::span<const double> y,
+                                             std::span<StripStationOutputs> out) const {
+  evaluate(tau, y);
+  const int attached = deviation_.region(0.0);
+  for (std::size_t s = 0; s < stations_; ++s) {
+    const auto i = static_cast<Eigen::Index>(s);
+    double circulation = lag_.direct * (alpha_[i] + theta_rate_[i]);
+    for (std::size_t k = 0; k < lag_poles(); ++k) circulation += y[index_lag(s, k)];
+    StripStationOutputs& o = out[s];
+    o.alpha = alpha_[i];
+    o.alpha_rate = alpha_rate_[i];
+    o.cl2 = y[index_cl2(s)];
+    o.cm2 = y[index_cm2(s)];
+    o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc_[i] + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
+           o.cl2;
+    o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc_[i] + moment_.s3 * theta_rate_[i] +
+           moment_.a0 * circulation + o.cm2;
+    o.stalled = deviation_.region(o.alpha) != attached;
+  }
+}
+
+Eigen::MatrixXd StripAeroelasticSystem::linear_state_matrix() const {
+  // With dCz = 0 at every station the right-hand side is affine in y, so its columns are
+  // differences of rhs() at unit vectors: exact to rounding. Done on a copy (rhs() holds state).
+  StripAeroelasticSystem linear = *this;
+  linear.segments_.assign(stations_, StaticDeviation::Segment{});
+  linear.gust_length_tau_ = 0.0;
+  const auto size = static_cast<Eigen::Index>(size_);
+  Eigen::MatrixXd a(size, size);
+  std::vector<double> y(size_, 0.0), f0(size_), f1(size_);
+  linear.rhs(0.0, y, f0);
+  for (std::size_t j = 0; j < size_; ++j) {
+    y[j] = 1.0;
+    linear.rhs(0.0, y, f1);
+    y[j] = 0.0;
+    for (std::size_t i = 0; i < size_; ++i) a(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = f1[i] - f0[i];
+  }
+  return a;
+}
+
+}  // namespace stallflutter

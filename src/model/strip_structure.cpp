@@ -1,0 +1,146 @@
+#include "model/strip_structure.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "numerics/option_checks.hpp"
+#include "numerics/quadrature.hpp"
+
+namespace stallflutter {
+
+bool StripOptions::IsValid(std::string* why) const {
+  if (stations < 1 || stations > kMaxStripStations) {
+    return refuse(why, fmt::format("StripOptions::stations = {} must be in [1, {}]", stations, kMaxStripStations));
+  }
+  return true;
+}
+
+bool StripStructure::Validate(std::string* why) const {
+  const Eigen::Index n = mass.rows(), stations = xi.size();
+  if (n < 1 || n > kMaxModalModes) {
+    return refuse(why, fmt::format("StripStructure::mass has {} modes; allowed: 1 to {}", n, kMaxModalModes));
+  }
+  if (stations < 1 || stations > kMaxStripStations) {
+    return refuse(why, fmt::format("StripStructure::xi has {} stations; allowed: 1 to {}", stations, kMaxStripStations));
+  }
+  const bool square = mass.cols() == n && stiffness_omega.rows() == n && stiffness_omega.cols() == n &&
+                      damping_omega.rows() == n && damping_omega.cols() == n;
+  const bool shapes = h_qc.rows() == stations && h_qc.cols() == n && theta.rows() == stations && theta.cols() == n &&
+                      weights.size() == stations && elastic_axis_a_h.size() == stations;
+  if (!square || !shapes) {
+    return refuse(why, fmt::format("StripStructure: the sizes disagree (M {}x{}, K {}x{}, D {}x{}, H {}x{}, Theta {}x{}, "
+                                   "{} stations, {} weights, {} a_h)",
+                                   mass.rows(), mass.cols(), stiffness_omega.rows(), stiffness_omega.cols(),
+                                   damping_omega.rows(), damping_omega.cols(), h_qc.rows(), h_qc.cols(), theta.rows(),
+                                   theta.cols(), stations, weights.size(), elastic_axis_a_h.size()));
+  }
+  if (!mass.allFinite() || !stiffness_omega.allFinite() || !damping_omega.allFinite() || !h_qc.allFinite() ||
+      !theta.allFinite() || !xi.allFinite() || !weights.allFinite() || !elastic_axis_a_h.allFinite()) {
+    return refuse(why, "StripStructure: a matrix or a station table has a non-finite entry");
+  }
+  if ((weights.array() <= 0.0).any()) return refuse(why, "StripStructure::weights must all be positive");
+  if (!(semi_chord_m > 0.0 && std::isfinite(semi_chord_m)) || !(span_m > 0.0 && std::isfinite(span_m))) {
+    return refuse(why, fmt::format("StripStructure: semi_chord_m = {} and span_m = {} must be positive and finite",
+                                   semi_chord_m, span_m));
+  }
+  if ((mass - mass.transpose()).cwiseAbs().maxCoeff() > kModalSymmetryTolerance * mass.cwiseAbs().maxCoeff()) {
+    return refuse(why, "StripStructure::mass is not symmetric");
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(mass, Eigen::EigenvaluesOnly);
+  if (eigen.info() != Eigen::Success ||
+      !(eigen.eigenvalues().minCoeff() > kModalDefinitenessTolerance * eigen.eigenvalues().maxCoeff())) {
+    return refuse(why, "StripStructure::mass is not positive definite");
+  }
+  return true;
+}
+
+const char* to_string(StripStructureTermination termination) {
+  switch (termination) {
+    case StripStructureTermination::kBuilt: return "built";
+    case StripStructureTermination::kInvalidModel: return "invalid_model";
+    case StripStructureTermination::kVaryingChord: return "varying_chord";
+    case StripStructureTermination::kInvalidInput: return "invalid_input";
+    case StripStructureTermination::kInvalidOptions: return "invalid_options";
+  }
+  return "invalid_options";
+}
+
+std::string StripStructureResult::BriefReport() const {
+  return fmt::format("{}: {} modes, {} stations: {}", to_string(termination), structure.mode_count(),
+                     structure.station_count(), message);
+}
+
+StripStructureResult strip_structure_from_modal(const ModalModel& model, double air_density_kg_m3,
+                                                double semi_chord_m, double elastic_axis_a_h,
+                                                const StripOptions& options) {
+  StripStructureResult out;
+  if (!options.IsValid(&out.message)) return out;
+  out.termination = StripStructureTermination::kInvalidModel;
+  if (!model.Validate(&out.message)) return out;
+  out.termination = StripStructureTermination::kInvalidInput;
+  double b = semi_chord_m;
+  if (!model.chord_m.empty()) {
+    b = 0.5 * model.chord_m.front();
+    for (std::size_t i = 1; i < model.chord_m.size(); ++i) {
+      if (std::abs(model.chord_m[i] - model.chord_m.front()) > 1e-12 * model.chord_m.front()) {
+        out.termination = StripStructureTermination::kVaryingChord;
+        out.message = fmt::format("the chord varies along the span (chord_m[0] = {} m, chord_m[{}] = {} m): strip "
+                                  "theory with a varying chord is not supported yet",
+                                  model.chord_m.front(), i, model.chord_m[i]);
+        return out;
+      }
+    }
+  }
+  if (!(b > 0.0 && std::isfinite(b)) || !(air_density_kg_m3 > 0.0 && std::isfinite(air_density_kg_m3)) ||
+      !(std::abs(elastic_axis_a_h) <= 1.0)) {
+    out.message = fmt::format("the semi-chord {} m and the air density {} kg/m^3 must be positive and finite, a_h = {} "
+                              "in [-1, 1]",
+                              b, air_density_kg_m3, elastic_axis_a_h);
+    return out;
+  }
+  const int n = model.mode_count();
+  const double y0 = model.y_m.front(), span = model.y_m.back() - y0;
+  const QuadratureRule rule = gauss_legendre_rule(options.stations, 0.0, 1.0);
+  StripStructure& s = out.structure;
+  s.span_m = span;
+  s.semi_chord_m = b;
+  const double scale = air_density_kg_m3 * b * b * b * b * span;  // rho b^4 l
+  s.mass = model.mass / scale;
+  s.stiffness_omega = model.stiffness / scale;
+  s.damping_omega = model.damping / scale;
+  s.xi = Eigen::Map<const Eigen::VectorXd>(rule.nodes.data(), options.stations);
+  s.weights = Eigen::Map<const Eigen::VectorXd>(rule.weights.data(), options.stations);
+  s.h_qc.resize(options.stations, n);
+  s.theta.resize(options.stations, n);
+  s.elastic_axis_a_h.resize(options.stations);
+  for (int i = 0; i < options.stations; ++i) {
+    const double y = y0 + span * s.xi[i];
+    const double a_h = model.elastic_axis_a_h.empty() ? elastic_axis_a_h : model.elastic_axis_a_h_at(y);
+    s.elastic_axis_a_h[i] = a_h;
+    for (int k = 0; k < n; ++k) {
+      const SpanwiseDeflection d = model.mode(k, y);
+      s.h_qc(i, k) = (d.plunge_m + (0.5 + a_h) * b * d.twist_rad) / b;
+      s.theta(i, k) = d.twist_rad;
+    }
+  }
+  out.termination = StripStructureTermination::kBuilt;
+  out.message = fmt::format("{} modes at {} Gauss-Legendre stations over {} m", n, options.stations, span);
+  return out;
+}
+
+StripStructure uniform_strip_structure(const StructuralModel& model, double semi_chord_m, int stations) {
+  StripStructure s;
+  s.mass = model.mass;
+  s.stiffness_omega = model.stiffness_omega;
+  s.damping_omega = model.damping_omega;
+  s.h_qc = model.h_reference.transpose().replicate(stations, 1);
+  s.theta = model.theta_reference.transpose().replicate(stations, 1);
+  s.xi = Eigen::VectorXd::LinSpaced(stations, 0.5 / stations, 1.0 - 0.5 / stations);
+  s.weights = Eigen::VectorXd::Constant(stations, 1.0 / stations);
+  s.elastic_axis_a_h = Eigen::VectorXd::Constant(stations, model.elastic_axis_a_h);
+  s.semi_chord_m = semi_chord_m;
+  return s;
+}
+
+}  // namespace stallflutter

@@ -1,0 +1,92 @@
+#pragma once
+/// @file
+/// The structure as strip theory sees it (issue 11; docs/model.md section 4.1): n modes in the
+/// nondimensional modal form of section 3.1, and the quarter-chord plunge and the pitch of each
+/// mode at N span stations with their quadrature weights.
+///
+/// With q the n modal coordinates and tau = U t / b (b the reference semi-chord), at station s
+///     h_qc / b = H_s . q,   theta = theta_R + Theta_s . q,
+///     M q'' + D(U) q' + K(U) q = Q,   Q = sum_s w_s [H_s CL_s + 2 Theta_s CM_s],
+/// K = K_omega (b/U)^2, D = D_omega (b/U); M, K_omega and D_omega are the SI matrices divided by
+/// rho b^4 l (l the aerodynamic span), and the weights w_s integrate over xi = (y - y_0) / l in
+/// [0, 1]. CL_s and CM_s (about the quarter chord) are the station's load coefficients.
+
+#include <Eigen/Dense>
+
+#include <string>
+#include <vector>
+
+#include "model/modal_model.hpp"
+#include "model/structural_model.hpp"
+
+namespace stallflutter {
+
+/// The most strip stations (a bound on the state size 2 n + (P + 4) N, P lag poles).
+inline constexpr int kMaxStripStations = 256;
+
+struct StripStructure {
+  Eigen::MatrixXd mass;             ///< n x n, nondimensional (SI / (rho b^4 l))
+  Eigen::MatrixXd stiffness_omega;  ///< n x n: K(U) = this (b/U)^2, rad^2/s^2 times the mass scale
+  Eigen::MatrixXd damping_omega;    ///< n x n: D(U) = this (b/U), rad/s times the mass scale
+  Eigen::MatrixXd h_qc;             ///< N x n: quarter-chord plunge / b per unit q_k, up
+  Eigen::MatrixXd theta;            ///< N x n: pitch per unit q_k (rad), nose-up
+  Eigen::VectorXd xi;               ///< N stations, (y - y_0) / l, ascending in [0, 1]
+  Eigen::VectorXd weights;          ///< N quadrature weights on xi in [0, 1], positive, sum 1
+  Eigen::VectorXd elastic_axis_a_h; ///< N: a_h at each station (for the elastic-axis plunge)
+  double span_m = 1.0;              ///< l (outputs only)
+  double semi_chord_m = 1.0;        ///< b, the reference semi-chord of tau and of the mass scale
+
+  [[nodiscard]] int mode_count() const { return static_cast<int>(mass.rows()); }
+  [[nodiscard]] int station_count() const { return static_cast<int>(xi.size()); }
+
+  /// 1 <= n <= kMaxModalModes, 1 <= N <= kMaxStripStations; consistent sizes; finite entries;
+  /// M symmetric positive definite; weights positive; b, l > 0. On refusal *why names the field.
+  [[nodiscard]] bool Validate(std::string* why) const;
+};
+
+struct StripOptions {
+  /// Gauss-Legendre stations over the span, in [1, kMaxStripStations]. The station loads are
+  /// smooth in xi between the points where stall begins, so the error of the generalised forces
+  /// falls spectrally while the flow is attached and algebraically (the stall front) past it.
+  int stations = 16;
+
+  [[nodiscard]] bool IsValid(std::string* why) const;
+};
+
+enum class StripStructureTermination {
+  kBuilt,
+  kInvalidModel,    ///< the modal model fails ModalModel::Validate
+  kVaryingChord,    ///< a chord column that is not constant (not yet supported; message: where)
+  kInvalidInput,    ///< a non-positive density or semi-chord
+  kInvalidOptions,  ///< StripOptions::IsValid refused them
+};
+const char* to_string(StripStructureTermination termination);
+
+struct StripStructureResult {
+  StripStructureTermination termination = StripStructureTermination::kInvalidOptions;
+  std::string message;  ///< one sentence: why it ended
+  StripStructure structure;
+
+  [[nodiscard]] bool usable() const { return termination == StripStructureTermination::kBuilt; }
+  [[nodiscard]] std::string BriefReport() const;
+};
+
+/// Strip theory on a modal model (SI, docs/model.md section 3.5): Gauss-Legendre stations on
+/// [y_0, y_last] (l = y_last - y_0), the shapes interpolated there (ModalModel::mode), the
+/// quarter chord (1/2 + a_h) b ahead of the elastic axis: H = (h_k + (1/2 + a_h) b theta_k) / b,
+/// Theta = theta_k; M, K, C divided by rho b^4 l. b is the model's chord / 2 where it has a chord
+/// column (which must then be constant), else `semi_chord_m`; a_h is the model's where it has
+/// the column, else `elastic_axis_a_h`.
+StripStructureResult strip_structure_from_modal(const ModalModel& model, double air_density_kg_m3,
+                                                double semi_chord_m, double elastic_axis_a_h,
+                                                const StripOptions& options = {});
+
+/// Strip theory on a two-mode StructuralModel whose shapes are the same at every station:
+/// H_s = h_reference, Theta_s = theta_reference, N equal weights, a_h the model's. Every station
+/// then sees the reference station's angle of attack. For the typical section (whose shape
+/// integrals are those of its one station) this is AeroelasticSystem's model exactly, stall part
+/// included: the reduction the tests check. (For the cantilever it is not: its linear loads use
+/// the mode integrals, not the reference station's shapes.)
+StripStructure uniform_strip_structure(const StructuralModel& model, double semi_chord_m, int stations);
+
+}  // namespace stallflutter
