@@ -10,12 +10,14 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <numbers>
 #include <vector>
 
 #include "integrators/cvode_integrator.hpp"
 #include "integrators/event_driven_integration.hpp"
 #include "model/aeroelastic_system.hpp"
 #include "model/cantilever_structure.hpp"
+#include "model/linear_stability.hpp"
 #include "model/modal_model.hpp"
 #include "model/mode_shapes.hpp"
 #include "model/strip_structure.hpp"
@@ -222,6 +224,54 @@ TEST(StripAeroelasticSystem, StallBeginsAtTheStationsOfLargestTwist) {
   }
   EXPECT_GT(stalled, 0);
   EXPECT_LT(stalled, 16);
+}
+
+// The Goland wing (CantileverProperties' defaults) as strip theory with `modes` + `modes`
+// coupled Ritz modes at `stations` stations, thin-aerofoil lift slope 2 pi, Jones' lag.
+StripStructure goland_strip(int modes, int stations) {
+  const CantileverModes m = compute_cantilever_modes(CantileverProperties{}, CantileverModesOptions{modes, modes});
+  StripOptions options;
+  options.stations = stations;
+  return strip_structure_from_modal(modal_model_from_cantilever(m).model, 1.225, 0.0, 0.0, options).structure;
+}
+
+AerodynamicsDefinition thin_aerofoil_with_jones_lag() {
+  AerodynamicsDefinition aero;
+  aero.lift.a0 = 2.0 * std::numbers::pi;
+  aero.lag = LagKind::kJones;
+  return aero;
+}
+
+TEST(StripAeroelasticSystem, GolandWingDivergesAtTheClosedFormSpeedOfAUniformWingInTorsion) {
+  // Static torsion of a uniform cantilever, GJ theta'' + q c e a0 theta = 0 with theta(0) = 0
+  // and theta'(l) = 0, e = (1/2 + a_h) b the quarter chord ahead of the elastic axis: divergence
+  // at q_D = pi^2 GJ / (4 l^2 c e a0), whose mode sin(pi y / 2 l) is the first torsion Ritz
+  // function, so the Ritz model holds it exactly; bending does not change alpha statically. What
+  // is left is the station sum of sin^2, spectrally exact by 16 stations: 1e-10.
+  const CantileverProperties p;
+  const double e = (0.5 + p.elastic_axis_a_h) * p.semi_chord_m();
+  const double q_d = std::pow(std::numbers::pi, 2) * p.torsion_stiffness_n_m2 /
+                     (4.0 * p.semi_span_m * p.semi_span_m * p.chord_m * e * 2.0 * std::numbers::pi);
+  const double closed_form = std::sqrt(2.0 * q_d / 1.225);
+  for (int modes : {1, 3}) {
+    EXPECT_NEAR(divergence_speed(goland_strip(modes, 16), thin_aerofoil_with_jones_lag()), closed_form,
+                1e-10 * closed_form)
+        << modes << " + " << modes << " modes";
+  }
+}
+
+TEST(StripAeroelasticSystem, GolandWingFluttersAtThePublishedSpeedAndFrequency) {
+  // Goland (1945, J. Appl. Mech. 12, A197), the exact solution with Theodorsen's strip theory:
+  // 137.2 m/s (450 ft/s) and 70.7 rad/s, as the later literature quotes it. Here the eigenvalues
+  // with Jones' two-pole approximation of C(k), which is off by up to ~1 % in F and G around the
+  // flutter point's k = 0.46; converged in modes (3 + 3 moves the speed by < 1e-5 from 2 + 2) and
+  // stations (Gauss, 16): 0.5 % in speed and 2.5 % in frequency.
+  const FlutterSearch f = find_flutter_speed(goland_strip(3, 16), thin_aerofoil_with_jones_lag(), 50.0, 400.0);
+  ASSERT_TRUE(f.found()) << f.BriefReport();
+  EXPECT_NEAR(f.speed_m_s, 137.2, 0.005 * 137.2) << f.BriefReport();
+  EXPECT_NEAR(2.0 * std::numbers::pi * f.frequency_hz, 70.7, 0.025 * 70.7) << f.BriefReport();
+  const FlutterSearch two = find_flutter_speed(goland_strip(2, 16), thin_aerofoil_with_jones_lag(), 50.0, 400.0);
+  EXPECT_NEAR(two.speed_m_s, f.speed_m_s, 1e-5 * f.speed_m_s);
 }
 
 TEST(StripStructure, RefusesInconsistentInputNamingTheField) {

@@ -2,23 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
 
 #include "model/aeroelastic_system.hpp"
+#include "model/strip_aeroelastic_system.hpp"
 #include "numerics/bracketing.hpp"
 
 namespace stallflutter {
 
-std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s) {
-  const AeroelasticSystem system(definition, speed_m_s);
-  // Below stall the stall oscillators are driven by nothing: the matrix is block-triangular
-  // and their roots (-r1/2 +- sqrt(r1^2/4 - r2)) separate from the aeroelastic ones, dropped here.
-  const Eigen::Index n = static_cast<Eigen::Index>(system.index_cl2());
-  const Eigen::EigenSolver<Eigen::MatrixXd> eig(system.linear_state_matrix().topLeftCorner(n, n), false);
+namespace {
+
+// The roots of the unstalled state matrix's top-left n x n block. Below stall the stall
+// oscillators are driven by nothing: the matrix is block-triangular and their roots
+// (-r1/2 +- sqrt(r1^2/4 - r2)) separate from the aeroelastic ones, which this block holds.
+std::vector<LinearRoot> roots_of(const Eigen::MatrixXd& state_matrix, Eigen::Index n, double seconds_per_tau) {
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(state_matrix.topLeftCorner(n, n), false);
   std::vector<LinearRoot> roots;
-  const double per_tau_to_per_s = 1.0 / system.seconds_per_tau();
+  const double per_tau_to_per_s = 1.0 / seconds_per_tau;
   for (Eigen::Index i = 0; i < eig.eigenvalues().size(); ++i) {
     LinearRoot r;
     r.eigenvalue_per_s = eig.eigenvalues()[i] * per_tau_to_per_s;
@@ -33,14 +36,62 @@ std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double s
   return roots;
 }
 
-LinearRoot least_damped_oscillatory_root(const ModelDefinition& definition, double speed_m_s,
-                                         double min_frequency_hz) {
+LinearRoot least_damped_of(const std::vector<LinearRoot>& roots, double min_frequency_hz) {
   LinearRoot best;
   best.eigenvalue_per_s = {-std::numeric_limits<double>::infinity(), 0.0};
-  for (const LinearRoot& r : linear_roots(definition, speed_m_s)) {
+  for (const LinearRoot& r : roots) {
     if (r.frequency_hz > min_frequency_hz && r.eigenvalue_per_s.real() > best.eigenvalue_per_s.real()) best = r;
   }
   return best;
+}
+
+FlutterSearch flutter_search(const std::function<LinearRoot(double)>& least_damped, double low_m_s, double high_m_s,
+                             const BracketingOptions& options);
+
+}  // namespace
+
+std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s) {
+  const AeroelasticSystem system(definition, speed_m_s);
+  return roots_of(system.linear_state_matrix(), static_cast<Eigen::Index>(system.index_cl2()),
+                  system.seconds_per_tau());
+}
+
+LinearRoot least_damped_oscillatory_root(const ModelDefinition& definition, double speed_m_s,
+                                         double min_frequency_hz) {
+  return least_damped_of(linear_roots(definition, speed_m_s), min_frequency_hz);
+}
+
+std::vector<LinearRoot> linear_roots(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                     double speed_m_s) {
+  const StripAeroelasticSystem system(structure, aero, 0.0, speed_m_s);
+  return roots_of(system.linear_state_matrix(), static_cast<Eigen::Index>(system.index_cl2(0)),
+                  system.seconds_per_tau());
+}
+
+LinearRoot least_damped_oscillatory_root(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                         double speed_m_s, double min_frequency_hz) {
+  return least_damped_of(linear_roots(structure, aero, speed_m_s), min_frequency_hz);
+}
+
+double divergence_speed(const StripStructure& structure, const AerodynamicsDefinition& aero) {
+  const Eigen::MatrixXd g = (structure.weights.asDiagonal() * (aero.lift.a0 * structure.h_qc +
+                                                               2.0 * aero.moment.a0 * structure.theta))
+                                .transpose() *
+                            structure.theta;
+  const Eigen::FullPivLU<Eigen::MatrixXd> k(structure.stiffness_omega);
+  if (!k.isInvertible()) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::VectorXcd nu = Eigen::EigenSolver<Eigen::MatrixXd>(k.solve(g), false).eigenvalues();
+  double largest = 0.0;
+  for (const std::complex<double> v : nu) {
+    if (std::abs(v.imag()) <= 1e-12 * std::abs(v) && v.real() > largest) largest = v.real();
+  }
+  return largest > 0.0 ? structure.semi_chord_m / std::sqrt(largest) : std::numeric_limits<double>::infinity();
+}
+
+FlutterSearch find_flutter_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                 double low_m_s, double high_m_s, const BracketingOptions& options) {
+  return flutter_search([&](double u) { return least_damped_oscillatory_root(structure, aero, u); }, low_m_s,
+                        high_m_s, options);
 }
 
 std::string FlutterSearch::BriefReport() const {
@@ -59,15 +110,22 @@ BracketingOptions flutter_scan_options(BracketingOptions options, double low_m_s
 
 FlutterSearch find_flutter_speed(const ModelDefinition& definition, double low_m_s, double high_m_s,
                                  const BracketingOptions& options) {
+  return flutter_search([&](double u) { return least_damped_oscillatory_root(definition, u); }, low_m_s, high_m_s,
+                        options);
+}
+
+namespace {
+FlutterSearch flutter_search(const std::function<LinearRoot(double)>& least_damped, double low_m_s, double high_m_s,
+                             const BracketingOptions& options) {
   FlutterSearch out;
   const BracketingResult crossing = find_first_crossing(
-      [&](double u) { return least_damped_oscillatory_root(definition, u).eigenvalue_per_s.real(); },
-      low_m_s, high_m_s, flutter_scan_options(options, low_m_s, high_m_s));
+      [&](double u) { return least_damped(u).eigenvalue_per_s.real(); }, low_m_s, high_m_s,
+      flutter_scan_options(options, low_m_s, high_m_s));
   out.termination = crossing.termination;
   switch (crossing.termination) {
     case BracketingTermination::kFound:
       out.speed_m_s = crossing.root;
-      out.frequency_hz = least_damped_oscillatory_root(definition, out.speed_m_s).frequency_hz;
+      out.frequency_hz = least_damped(out.speed_m_s).frequency_hz;
       out.message = fmt::format("flutter at {:.6g} m/s, {:.6g} Hz", out.speed_m_s, out.frequency_hz);
       return out;
     case BracketingTermination::kPositiveAtLow:
@@ -82,4 +140,5 @@ FlutterSearch find_flutter_speed(const ModelDefinition& definition, double low_m
   }
 }
 
+}  // namespace
 }  // namespace stallflutter

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/model_definition.hpp"
+#include "model/strip_structure.hpp"
 #include "numerics/bracketing.hpp"
 
 namespace stallflutter {
@@ -56,5 +57,22 @@ BracketingOptions flutter_scan_options(BracketingOptions options, double low_m_s
 /// `options.relative_tolerance` (numerics/bracketing.hpp).
 FlutterSearch find_flutter_speed(const ModelDefinition& definition, double low_m_s, double high_m_s,
                                  const BracketingOptions& options = {});
+
+/// The same for strip theory with n modes (model/strip_aeroelastic_system.hpp): the roots of the
+/// structure and the station lags (the stall oscillators, undriven below stall, left out), and
+/// the first flutter point. `structure` must pass StripStructure::Validate.
+std::vector<LinearRoot> linear_roots(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                     double speed_m_s);
+LinearRoot least_damped_oscillatory_root(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                         double speed_m_s, double min_frequency_hz = 1e-6);
+FlutterSearch find_flutter_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                 double low_m_s, double high_m_s, const BracketingOptions& options = {});
+
+/// Linear static divergence speed of strip theory (m/s): the lowest U at which
+/// K_omega (b/U)^2 - G is singular, G = sum_s w_s (a0L H_s + 2 a0M Theta_s) Theta_s^T the static
+/// aerodynamic stiffness (the lag's C(0) = 1): U = b / sqrt(nu) for the largest real positive
+/// eigenvalue nu of K_omega^-1 G. +infinity when there is none (no divergence), NaN if K_omega is
+/// singular.
+double divergence_speed(const StripStructure& structure, const AerodynamicsDefinition& aero);
 
 }  // namespace stallflutter
