@@ -19,6 +19,7 @@
 #include "model/cantilever_structure.hpp"
 #include "model/linear_stability.hpp"
 #include "model/modal_model.hpp"
+#include "model/pk_method.hpp"
 #include "model/mode_shapes.hpp"
 #include "model/strip_structure.hpp"
 #include "model/structural_model.hpp"
@@ -272,6 +273,28 @@ TEST(StripAeroelasticSystem, GolandWingFluttersAtThePublishedSpeedAndFrequency) 
   EXPECT_NEAR(2.0 * std::numbers::pi * f.frequency_hz, 70.7, 0.025 * 70.7) << f.BriefReport();
   const FlutterSearch two = find_flutter_speed(goland_strip(2, 16), thin_aerofoil_with_jones_lag(), 50.0, 400.0);
   EXPECT_NEAR(two.speed_m_s, f.speed_m_s, 1e-5 * f.speed_m_s);
+}
+
+TEST(StripAeroelasticSystem, PkWithTheRationalLagIsExactAtTheEigenvalueFlutterPoint) {
+  // At the flutter point p = i k, where p-k is exact: with Jones' lag as C(k), p-k on the
+  // frequency-domain matrices must find the time-domain state matrix's flutter point. Two
+  // assemblies of the same strip loads (pk_method.cpp, strip_aeroelastic_system.cpp) meet there.
+  const StripStructure wing = goland_strip(2, 16);
+  const AerodynamicsDefinition aero = thin_aerofoil_with_jones_lag();
+  const FlutterSearch eig = find_flutter_speed(wing, aero, 50.0, 400.0, {.relative_tolerance = 1e-12});
+  ASSERT_TRUE(eig.found()) << eig.BriefReport();
+  const LagModel lag = aero.lag_model();
+  const PkFlutter pk = pk_flutter(wing, aero, 50.0, 400.0, {.relative_tolerance = 1e-12},
+                                  [&](double k) { return lag.at_reduced_frequency(k); });
+  ASSERT_TRUE(pk.found()) << pk.BriefReport();
+  EXPECT_NEAR(pk.speed_m_s / eig.speed_m_s, 1.0, 1e-8);
+  EXPECT_NEAR(pk.frequency_hz / eig.frequency_hz, 1.0, 1e-8);
+  // With Theodorsen's exact C(k), Goland's own aerodynamics: closer to his 137.2 m/s, 70.7 rad/s
+  // than Jones' lag is (the remaining ~0.3 % is Ritz versus his exact beam solution).
+  const PkFlutter exact = pk_flutter(goland_strip(3, 16), aero, 50.0, 400.0);
+  ASSERT_TRUE(exact.found()) << exact.BriefReport();
+  EXPECT_NEAR(exact.speed_m_s, 137.2, 0.005 * 137.2) << exact.BriefReport();
+  EXPECT_NEAR(2.0 * std::numbers::pi * exact.frequency_hz, 70.7, 0.01 * 70.7) << exact.BriefReport();
 }
 
 TEST(StripStructure, RefusesInconsistentInputNamingTheField) {

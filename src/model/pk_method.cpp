@@ -10,6 +10,7 @@
 #include "model/aeroelastic_system.hpp"
 #include "model/lag_model.hpp"
 #include "model/linear_stability.hpp"
+#include "model/modal_model.hpp"
 #include "numerics/bracketing.hpp"
 
 namespace stallflutter {
@@ -29,24 +30,61 @@ Complex circulation_at(double k, const CirculationFunction& circulation) {
   return k >= 0 ? c : std::conj(c);
 }
 
-// Roots of the quadratic eigenproblem at fixed k (companion form).
-Eigen::VectorXcd roots_at(const AeroelasticSystem& s, double k, const CirculationFunction& circulation) {
-  const Complex c = circulation_at(k, circulation);
-  const Eigen::Matrix2d m = s.structure().mass - s.apparent_mass();
+// The frequency-domain matrices of [p^2 (M - A_a) + p (D - A_nc - C G_D) + K - C A_s] q = 0,
+// fixed-size for the two-mode model, dynamic for strip theory's n modes.
+template <class Matrix>
+struct PkMatrices {
+  Matrix mass;                 // M - A_a
+  Matrix damping;              // D - A_nc
+  Matrix circulatory_damping;  // G_D
+  Matrix stiffness;            // K
+  Matrix circulatory_stiffness;  // A_s
+};
+
+PkMatrices<Eigen::Matrix2d> matrices_of(const AeroelasticSystem& s) {
   // A_v holds the lag's direct part times G_D; the rest is noncirculatory.
   const Eigen::Matrix2d a_nc = s.aero_rate_matrix() - s.lag().direct * s.lag_rate_input();
-  const Eigen::Matrix2cd d = (s.structural_damping() - a_nc).cast<Complex>() - c * s.lag_rate_input().cast<Complex>();
-  const Eigen::Matrix2cd kk = s.stiffness().cast<Complex>() - c * s.static_aero_stiffness().cast<Complex>();
-  const Eigen::Matrix2cd m_inv = m.inverse().cast<Complex>();
-  Eigen::Matrix4cd companion = Eigen::Matrix4cd::Zero();
-  companion.topRightCorner<2, 2>().setIdentity();
-  companion.bottomLeftCorner<2, 2>() = -m_inv * kk;
-  companion.bottomRightCorner<2, 2>() = -m_inv * d;
-  return Eigen::ComplexEigenSolver<Eigen::Matrix4cd>(companion, false).eigenvalues();
+  return {s.structure().mass - s.apparent_mass(), s.structural_damping() - a_nc, s.lag_rate_input(), s.stiffness(),
+          s.static_aero_stiffness()};
+}
+
+// docs/model.md section 4.1 in the frequency domain: with W_L = diag(w) H, W_M = diag(2 w) Theta,
+// A_a = sum_z W_z' (-s1z H + s2z Theta), A_nc = sum_z (s1z + s3z) W_z' Theta,
+// G_D = sum_z a0z W_z' (Theta - H), A_s = sum_z a0z W_z' Theta.
+PkMatrices<Eigen::MatrixXd> matrices_of(const StripStructure& st, const AerodynamicsDefinition& aero, double speed_m_s) {
+  const Eigen::MatrixXd w_l = st.weights.asDiagonal() * st.h_qc, w_m = (2.0 * st.weights).asDiagonal() * st.theta;
+  const OneraLoadCoefficients& l = aero.lift;
+  const OneraLoadCoefficients& m = aero.moment;
+  const Eigen::MatrixXd apparent = w_l.transpose() * (-l.s1 * st.h_qc + l.s2 * st.theta) +
+                                   w_m.transpose() * (-m.s1 * st.h_qc + m.s2 * st.theta);
+  const Eigen::MatrixXd a_nc = ((l.s1 + l.s3) * w_l.transpose() + (m.s1 + m.s3) * w_m.transpose()) * st.theta;
+  const Eigen::MatrixXd circulation = l.a0 * w_l.transpose() + m.a0 * w_m.transpose();
+  const double b_over_u = st.semi_chord_m / speed_m_s;
+  return {st.mass - apparent, st.damping_omega * b_over_u - a_nc, circulation * (st.theta - st.h_qc),
+          st.stiffness_omega * (b_over_u * b_over_u), circulation * st.theta};
+}
+
+// Roots of the quadratic eigenproblem at fixed k (companion form).
+template <class Matrix>
+Eigen::VectorXcd roots_at(const PkMatrices<Matrix>& s, double k, const CirculationFunction& circulation) {
+  constexpr int kRows = Matrix::RowsAtCompileTime;
+  constexpr int kCompanion = kRows == Eigen::Dynamic ? Eigen::Dynamic : 2 * kRows;
+  using ComplexMatrix = Eigen::Matrix<Complex, kRows, kRows>;
+  const Eigen::Index n = s.mass.rows();
+  const Complex c = circulation_at(k, circulation);
+  const ComplexMatrix d = s.damping.template cast<Complex>() - c * s.circulatory_damping.template cast<Complex>();
+  const ComplexMatrix kk = s.stiffness.template cast<Complex>() - c * s.circulatory_stiffness.template cast<Complex>();
+  const ComplexMatrix m_inv = s.mass.inverse().template cast<Complex>();
+  Eigen::Matrix<Complex, kCompanion, kCompanion> companion = Eigen::Matrix<Complex, kCompanion, kCompanion>::Zero(2 * n, 2 * n);
+  companion.topRightCorner(n, n).setIdentity();
+  companion.bottomLeftCorner(n, n) = -m_inv * kk;
+  companion.bottomRightCorner(n, n) = -m_inv * d;
+  return Eigen::ComplexEigenSolver<Eigen::Matrix<Complex, kCompanion, kCompanion>>(companion, false).eigenvalues();
 }
 
 // The root of the fixed-k problem that continues the branch through `near`.
-Complex branch_root(const AeroelasticSystem& s, double k, Complex near, const CirculationFunction& circulation) {
+template <class Matrix>
+Complex branch_root(const PkMatrices<Matrix>& s, double k, Complex near, const CirculationFunction& circulation) {
   const Eigen::VectorXcd roots = roots_at(s, k, circulation);
   Eigen::Index best = 0;
   for (Eigen::Index i = 1; i < roots.size(); ++i) {
@@ -57,7 +95,8 @@ Complex branch_root(const AeroelasticSystem& s, double k, Complex near, const Ci
 
 // p-k matching of one branch from p0: k = Im p(k), solved by the secant method on
 // F(k) = Im p(k) - k (the plain fixed-point iteration k <- Im p diverges where |dIm p/dk| > 1).
-PkRoot iterate(const AeroelasticSystem& s, Complex p0, const CirculationFunction& circulation) {
+template <class Matrix>
+PkRoot iterate(const PkMatrices<Matrix>& s, Complex p0, const CirculationFunction& circulation) {
   PkRoot r{p0, false};
   double k0 = p0.imag();
   Complex p_k0 = branch_root(s, k0, p0, circulation);
@@ -83,17 +122,37 @@ PkRoot iterate(const AeroelasticSystem& s, Complex p0, const CirculationFunction
   r.p = p_k1;
   return r;
 }
+
+using RootsAt = std::function<std::vector<PkRoot>(double speed_m_s, const std::vector<Complex>& start)>;
+PkFlutter pk_flutter_of(const RootsAt& pk_roots_at, double semi_chord_m, double low_m_s, double high_m_s,
+                        const BracketingOptions& options);
 }  // namespace
 
 std::vector<PkRoot> pk_roots(const ModelDefinition& definition, double speed_m_s,
                              const std::vector<Complex>& start, const CirculationFunction& circulation) {
   const AeroelasticSystem s(definition, speed_m_s);
+  const PkMatrices<Eigen::Matrix2d> matrices = matrices_of(s);
   std::vector<PkRoot> out;
   for (int i = 0; i < 2; ++i) {
     const Complex p0 = start.size() == 2
                            ? start[static_cast<std::size_t>(i)]
                            : Complex(0.0, s.structure().natural_frequencies_rad_s[i] * s.seconds_per_tau());
-    out.push_back(iterate(s, p0, circulation));
+    out.push_back(iterate(matrices, p0, circulation));
+  }
+  return out;
+}
+
+std::vector<PkRoot> pk_roots(const StripStructure& structure, const AerodynamicsDefinition& aero, double speed_m_s,
+                             const std::vector<Complex>& start, const CirculationFunction& circulation) {
+  const PkMatrices<Eigen::MatrixXd> matrices = matrices_of(structure, aero, speed_m_s);
+  const auto n = static_cast<std::size_t>(structure.mode_count());
+  const Eigen::VectorXd in_vacuo = undamped_natural_frequencies_rad_s(structure.mass, structure.stiffness_omega);
+  std::vector<PkRoot> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Complex p0 = start.size() == n ? start[i]
+                                         : Complex(0.0, in_vacuo[static_cast<Eigen::Index>(i)] *
+                                                            structure.semi_chord_m / speed_m_s);
+    out.push_back(iterate(matrices, p0, circulation));
   }
   return out;
 }
@@ -104,10 +163,25 @@ std::string PkFlutter::BriefReport() const {
 
 PkFlutter pk_flutter(const ModelDefinition& definition, double low_m_s, double high_m_s,
                      const BracketingOptions& options, const CirculationFunction& circulation) {
+  return pk_flutter_of([&](double u, const std::vector<Complex>& start) {
+    return pk_roots(definition, u, start, circulation);
+  }, definition.semi_chord_m(), low_m_s, high_m_s, options);
+}
+
+PkFlutter pk_flutter(const StripStructure& structure, const AerodynamicsDefinition& aero, double low_m_s,
+                     double high_m_s, const BracketingOptions& options, const CirculationFunction& circulation) {
+  return pk_flutter_of([&](double u, const std::vector<Complex>& start) {
+    return pk_roots(structure, aero, u, start, circulation);
+  }, structure.semi_chord_m, low_m_s, high_m_s, options);
+}
+
+namespace {
+PkFlutter pk_flutter_of(const RootsAt& pk_roots_at, double semi_chord_m, double low_m_s, double high_m_s,
+                        const BracketingOptions& options) {
   PkFlutter f;
-  // Both branches are tracked in speed from the last point on the stable side (the lower end of
+  // Every branch is tracked in speed from the last point on the stable side (the lower end of
   // the bracket); p per tau scales with b / U, so carry omega = p U / b.
-  const double b = definition.semi_chord_m();
+  const double b = semi_chord_m;
   std::vector<Complex> omega;  // physical, per second; empty: start from the in-vacuo frequencies
   int branch = -1;             // the branch that turned unstable, once the scan found it
   Complex p_unstable;          // its root at the upper end of the bracket
@@ -121,7 +195,7 @@ PkFlutter pk_flutter(const ModelDefinition& definition, double low_m_s, double h
   auto damping = [&](double u) {
     std::vector<Complex> start;
     for (const Complex& w : omega) start.push_back(w * b / u);
-    const std::vector<PkRoot> roots = pk_roots(definition, u, start, circulation);
+    const std::vector<PkRoot> roots = pk_roots_at(u, start);
     double value = -std::numeric_limits<double>::infinity();
     if (branch >= 0) {
       const Complex p = roots[static_cast<std::size_t>(branch)].p;
@@ -185,4 +259,5 @@ PkFlutter pk_flutter(const ModelDefinition& definition, double low_m_s, double h
   }
 }
 
+}  // namespace
 }  // namespace stallflutter

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "model/model_definition.hpp"
+#include "model/strip_structure.hpp"
 #include "numerics/bracketing.hpp"
 
 namespace stallflutter {
@@ -28,7 +29,7 @@ struct PkRoot {
 /// other (e.g. a rational lag) makes p-k exact at the flutter point, where p = i k.
 using CirculationFunction = std::function<std::complex<double>(double)>;
 
-/// The two structural branches at a speed, each iterated from `start` (per tau) or, if empty,
+/// The two structural branches of the two-mode model at a speed, each iterated from `start` (per tau) or, if empty,
 /// from the in-vacuo frequencies.
 std::vector<PkRoot> pk_roots(const ModelDefinition& definition, double speed_m_s,
                              const std::vector<std::complex<double>>& start = {},
@@ -59,6 +60,16 @@ struct PkFlutter {
 /// with a message that says so. The default tolerance is 1e-10.
 PkFlutter pk_flutter(const ModelDefinition& definition, double low_m_s, double high_m_s,
                      const BracketingOptions& options = {.relative_tolerance = 1e-10},
+                     const CirculationFunction& circulation = {});
+
+/// The same for strip theory with n modes (docs/model.md section 4.1): the n structural branches,
+/// from the coupled in-vacuo frequencies unless `start` has n roots, and the first flutter point.
+/// `structure` must pass StripStructure::Validate.
+std::vector<PkRoot> pk_roots(const StripStructure& structure, const AerodynamicsDefinition& aero, double speed_m_s,
+                             const std::vector<std::complex<double>>& start = {},
+                             const CirculationFunction& circulation = {});
+PkFlutter pk_flutter(const StripStructure& structure, const AerodynamicsDefinition& aero, double low_m_s,
+                     double high_m_s, const BracketingOptions& options = {.relative_tolerance = 1e-10},
                      const CirculationFunction& circulation = {});
 
 }  // namespace stallflutter
