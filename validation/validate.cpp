@@ -26,6 +26,9 @@
 #include "identification/prescribed_motion.hpp"
 #include "model/static_equilibrium.hpp"
 #include "model/structural_model.hpp"
+#include "model/cantilever_structure.hpp"
+#include "model/modal_model.hpp"
+#include "model/strip_structure.hpp"
 #include "output_files.hpp"
 #include "numerics/angles.hpp"
 
@@ -740,6 +743,95 @@ void mcalister(Report& r, const fs::path& root) {
 }
 }  // namespace
 
+// ----------------------------------------------------------------------------------------
+// Strip theory on `modes` + `modes` coupled Ritz modes of a cantilever at `stations` stations.
+StripStructure cantilever_strip(const CantileverProperties& p, int modes, int stations, double density) {
+  const CantileverModes m = compute_cantilever_modes(p, CantileverModesOptions{modes, modes});
+  StripOptions options;
+  options.stations = stations;
+  return strip_structure_from_modal(modal_model_from_cantilever(m).model, density, 0.0, 0.0, options).structure;
+}
+
+void any_wing(Report& r, const fs::path& root) {
+  r.line("## 10. Any wing: n modes and strip theory (linear)");
+  r.line();
+  r.line("Strip theory (docs/model.md section 4.1) on the coupled Ritz modes of a cantilever (section 3.4),");
+  r.line("through the modal model a finite-element code would export (201 stations, Hermite interpolation),");
+  r.line("at Gauss-Legendre stations. The stall at every station is not exercised here: no command runs it");
+  r.line("yet (issue 11).");
+  r.line();
+  r.line("**The Goland wing** (Goland 1945, J. Appl. Mech. 12, A197: semi-span 6.096 m, chord 1.8288 m,");
+  r.line("elastic axis at 33 % and centre of mass at 43 % chord, 35.71 kg/m, 8.64 kg m, EI = 9.77e6 N m^2,");
+  r.line("GJ = 0.99e6 N m^2, sea level, lift slope 2 pi, 16 stations). Goland's exact solution with Theodorsen's");
+  r.line("C(k): 137.2 m/s (450 ft/s) at 70.7 rad/s, as the later literature quotes it. Checked: p-k with");
+  r.line("Theodorsen's C(k) against it (0.5 % in speed, 1 % in frequency: the Ritz beam against his exact one);");
+  r.line("p-k with Jones' lag as C(k) against the eigenvalues with Jones' lag (exact at the flutter point: 1e-8; both");
+  r.line("bisections take the same midpoints where their signs agree, so dU can be exactly 0);");
+  r.line("the divergence speed against the closed form of a uniform wing in torsion,");
+  r.line("U_D^2 = pi^2 GJ / (2 rho l^2 c e a0), e = (1/2 + a_h) b (1e-10: its mode is the first torsion function).");
+  r.line();
+  r.line("| modes | first three frequencies (rad/s) | eigenvalues, Jones: U_F (m/s), omega_F (rad/s) | p-k Jones: dU, df | p-k Theodorsen: U_F (m/s), omega_F (rad/s) | divergence (m/s) | |");
+  r.line("| --- | --- | --- | --- | --- | --- | --- |");
+  const CantileverProperties goland;
+  AerodynamicsDefinition aero;
+  aero.lift.a0 = 2.0 * std::numbers::pi;
+  aero.lag = LagKind::kJones;
+  const LagModel lag = aero.lag_model();
+  const double e = (0.5 + goland.elastic_axis_a_h) * goland.semi_chord_m();
+  const double closed = std::sqrt(std::pow(std::numbers::pi, 2) * goland.torsion_stiffness_n_m2 /
+                                  (2.0 * 1.225 * std::pow(goland.semi_span_m, 2) * goland.chord_m * e * aero.lift.a0));
+  const double two_pi = 2.0 * std::numbers::pi;
+  for (int modes = 1; modes <= 4; ++modes) {
+    const StripStructure wing = cantilever_strip(goland, modes, 16, 1.225);
+    const Eigen::VectorXd omega = compute_cantilever_modes(goland, CantileverModesOptions{modes, modes}).frequencies_rad_s;
+    const FlutterSearch eig = find_flutter_speed(wing, aero, 50.0, 400.0, {.relative_tolerance = 1e-12});
+    const PkFlutter pk_jones = pk_flutter(wing, aero, 50.0, 400.0, {.relative_tolerance = 1e-12},
+                                          [&](double k) { return lag.at_reduced_frequency(k); });
+    const PkFlutter pk = pk_flutter(wing, aero, 50.0, 400.0);
+    const double ud = divergence_speed(wing, aero);
+    const double dpk = relative(pk_jones.speed_m_s, eig.speed_m_s);
+    std::string verdict = r.check(fmt::format("Goland {0}+{0}: p-k Jones vs eigenvalues", modes),
+                                  std::max(std::abs(dpk), std::abs(relative(pk_jones.frequency_hz, eig.frequency_hz))), 1e-8);
+    verdict += ", " + r.check(fmt::format("Goland {0}+{0}: divergence closed form", modes), relative(ud, closed), 1e-10);
+    if (modes >= 2) {
+      verdict += ", " + r.check(fmt::format("Goland {0}+{0}: U_F vs Goland 137.2 m/s", modes), relative(pk.speed_m_s, 137.2), 5e-3);
+      verdict += ", " + r.check(fmt::format("Goland {0}+{0}: omega_F vs Goland 70.7 rad/s", modes),
+                                relative(two_pi * pk.frequency_hz, 70.7), 1e-2);
+    }
+    std::string frequencies;
+    for (Eigen::Index i = 0; i < std::min<Eigen::Index>(3, omega.size()); ++i) {
+      frequencies += fmt::format("{}{:.3f}", i ? ", " : "", omega[i]);
+    }
+    r.line(fmt::format("| {0} + {0} | {1} | {2:.4f}, {3:.3f} | {4:.1e}, {10:.1e} | {5:.4f}, {6:.3f} | {7:.4f} (closed form {8:.4f}) | {9} |",
+                       modes, frequencies, eig.speed_m_s, two_pi * eig.frequency_hz, dpk, pk.speed_m_s,
+                       two_pi * pk.frequency_hz, ud, closed, verdict, relative(pk_jones.frequency_hz, eig.frequency_hz)));
+  }
+  r.line();
+
+  r.line("**The report's wing, in modes and stations** (`cases/stall-flutter-lco.toml` at zero root angle, both");
+  r.line("axes at mid-chord, the ONERA lag). 1 + 1 modes are the report's two-mode model in other coordinates:");
+  r.line("checked against its eigenvalue flutter point (1e-9: the modal table's interpolation). More modes and");
+  r.line("stations, reported: the stations converge spectrally while the flow is attached.");
+  r.line();
+  const Case c = load(root, "stall-flutter-lco");
+  ModelDefinition d = c.model;
+  d.root_angle_rad = 0.0;
+  const double ub = d.semi_chord_m() * d.torsion_frequency_rad_s();
+  const FlutterSearch two_mode = find_flutter_speed(d, 0.02 * ub, 40.0 * ub, {.samples = 400});
+  const CantileverProperties wing = cantilever_properties(d.structure.cantilever, d.chord_m);
+  r.line("| modes | stations | U_F (m/s) | f_F (Hz) | U_F - two-mode model (m/s) | |");
+  r.line("| --- | --- | --- | --- | --- | --- |");
+  for (const auto& [modes, stations] : std::vector<std::pair<int, int>>{{1, 16}, {2, 2}, {2, 4}, {2, 8}, {2, 16}, {2, 32}, {3, 16}}) {
+    const StripStructure s = cantilever_strip(wing, modes, stations, d.air_density_kg_m3);
+    const FlutterSearch f = find_flutter_speed(s, d.aero, 0.02 * ub, 40.0 * ub, {.samples = 400});
+    const std::string verdict =
+        modes == 1 ? r.check("report's wing 1+1 modes vs the two-mode model", relative(f.speed_m_s, two_mode.speed_m_s), 1e-9) : "";
+    r.line(fmt::format("| {0} + {0} | {1} | {2:.6f} | {3:.6f} | {4:.2e} | {5} |", modes, stations, f.speed_m_s,
+                       f.frequency_hz, f.speed_m_s - two_mode.speed_m_s, verdict));
+  }
+  r.line();
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: stallflutter_validate SOURCE_DIR\n";
@@ -762,6 +854,7 @@ int main(int argc, char** argv) {
     loops(r, root, data);
     bifurcation(r, root, data);
     mcalister(r, root);
+    any_wing(r, root);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::string head = "# stallflutter validation report\n\n";
     head += "Regenerated by `validation/run.sh` (CTest label `validation`). ";
