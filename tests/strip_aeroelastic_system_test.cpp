@@ -25,6 +25,7 @@
 #include "model/structural_model.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/quadrature.hpp"
+#include "simulation/time_simulation.hpp"
 
 namespace stallflutter {
 namespace {
@@ -316,6 +317,49 @@ TEST(StripStructure, RefusesInconsistentInputNamingTheField) {
   ModalModel tapered;
   const StripStructureResult r = strip_structure_from_modal(tapered, 1.2, 0.1, 0.0);
   EXPECT_EQ(r.termination, StripStructureTermination::kInvalidModel) << r.BriefReport();
+}
+
+}  // namespace
+}  // namespace stallflutter
+
+namespace stallflutter {
+namespace {
+
+TEST(StripSimulation, TheTimeDomainRunIsTheReferenceModelsWhenEveryStationSharesAlpha) {
+  // simulate_from_state on both systems of the typical section, from the same disturbed rest:
+  // the same outcome and the same history, kinks at every station (tolerance: 1e-9 relative to
+  // the motion, the two integrations' accumulated error at rtol 1e-11).
+  const ModelDefinition d = stalling_section();
+  for (const double speed : {30.0, 40.0}) {
+    AeroelasticSystem reference(d, speed);
+    StripAeroelasticSystem strip(uniform_strip_structure(build_structural_model(d), d.semi_chord_m(), 4), d.aero,
+                                 d.root_angle_rad, speed);
+    std::vector<double> y_ref = reference.steady_state(Eigen::Vector2d::Zero());
+    std::vector<double> y_strip = strip.steady_state(Eigen::VectorXd::Zero(2));
+    y_ref[3] += 0.05;
+    y_strip[strip.index_rate(1)] += 0.05;
+    SimulationOptions options;
+    options.duration_s = 0.5;
+    options.early_stop = false;
+    options.cvode.tolerances = {1e-11, 1e-13};
+    options.output_interval_s = 0.005;  // the default differs (uncoupled against coupled frequencies)
+    const SimulationSummary a = simulate_from_state(reference, y_ref, Eigen::Vector2d::Zero(), options);
+    const SimulationSummary b = simulate_from_state(strip, y_strip, Eigen::VectorXd::Zero(2), options);
+    ASSERT_TRUE(a.usable()) << a.BriefReport();
+    ASSERT_TRUE(b.usable()) << b.BriefReport();
+    EXPECT_EQ(a.outcome, b.outcome) << a.BriefReport() << " / " << b.BriefReport();
+    EXPECT_GT(a.restarts, 0);            // it stalled
+    EXPECT_EQ(b.restarts, a.restarts);  // the 4 stations cross together: one restart each time
+    ASSERT_EQ(a.history.size(), b.history.size());
+    double scale = 0.0;
+    for (const HistoryRow& row : a.history) scale = std::max({scale, std::abs(row.q1), std::abs(row.q2)});
+    for (std::size_t i = 0; i < a.history.size(); ++i) {
+      EXPECT_NEAR(b.history[i].q1, a.history[i].q1, 1e-9 * scale) << "t = " << a.history[i].t_s;
+      EXPECT_NEAR(b.history[i].q2, a.history[i].q2, 1e-9 * scale) << "t = " << a.history[i].t_s;
+      EXPECT_NEAR(b.history[i].alpha_deg, a.history[i].alpha_deg, 1e-7) << "t = " << a.history[i].t_s;
+      EXPECT_NEAR(b.history[i].cl, a.history[i].cl, 1e-7) << "t = " << a.history[i].t_s;
+    }
+  }
 }
 
 }  // namespace

@@ -40,6 +40,7 @@ StripAeroelasticSystem::StripAeroelasticSystem(const StripStructure& structure, 
   for (Eigen::VectorXd* v : {&alpha_, &theta_rate_, &alpha_rate_, &theta_acc_, &cl_rest_, &cm_rest_}) {
     v->resize(static_cast<Eigen::Index>(stations_));
   }
+  monitor_ = stations_ - 1;
   regions_.assign(stations_, deviation_.region(root_angle_));
   segments_.assign(stations_, deviation_.segment(regions_.front()));
 }
@@ -217,6 +218,34 @@ void StripAeroelasticSystem::station_outputs(double tau, std::span<const double>
            moment_.a0 * circulation + o.cm2;
     o.stalled = deviation_.region(o.alpha) != attached;
   }
+}
+
+StationOutputs StripAeroelasticSystem::outputs(double tau, std::span<const double> y) const {
+  evaluate(tau, y);
+  const std::size_t s = monitor_;
+  const auto i = static_cast<Eigen::Index>(s);
+  double circulation = lag_.direct * (alpha_[i] + theta_rate_[i]);
+  for (std::size_t k = 0; k < lag_poles(); ++k) circulation += y[index_lag(s, k)];
+  StationOutputs o;
+  o.alpha = alpha_[i];
+  o.alpha_rate = alpha_rate_[i];
+  const double theta = structure_.theta.row(i).dot(q_);
+  o.theta = root_angle_ + theta;
+  o.h_elastic_axis = structure_.h_qc.row(i).dot(q_) - (0.5 + structure_.elastic_axis_a_h[i]) * theta;
+  o.cl2 = y[index_cl2(s)];
+  o.cm2 = y[index_cm2(s)];
+  o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc_[i] + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
+         o.cl2;
+  o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc_[i] + moment_.s3 * theta_rate_[i] +
+         moment_.a0 * circulation + o.cm2;
+  return o;
+}
+
+double StripAeroelasticSystem::alpha_reference(double tau, std::span<const double> y) const {
+  const auto i = static_cast<Eigen::Index>(monitor_);
+  const auto n = static_cast<Eigen::Index>(n_);
+  return uniform_alpha(tau) + structure_.theta.row(i).dot(Eigen::Map<const Eigen::VectorXd>(y.data(), n)) -
+         structure_.h_qc.row(i).dot(Eigen::Map<const Eigen::VectorXd>(y.data() + n, n));
 }
 
 Eigen::MatrixXd StripAeroelasticSystem::linear_state_matrix() const {

@@ -97,12 +97,22 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
   /// Every station's outputs at (tau, y); out.size() == stations().
   void station_outputs(double tau, std::span<const double> y, std::span<StripStationOutputs> out) const;
 
+  /// The station whose kinematics and loads stand for the wing in a run's history and cycle
+  /// statistics (the time domain's "reference station"); the last one, nearest the tip, unless set.
+  [[nodiscard]] std::size_t monitor_station() const { return monitor_; }
+  void set_monitor_station(std::size_t station) { monitor_ = station < stations_ ? station : stations_ - 1; }
+  /// The monitor station's outputs (as the two-mode model's reference station's: h_elastic_axis
+  /// is the elastic axis's plunge / b there, theta its pitch with the root angle).
+  [[nodiscard]] StationOutputs outputs(double tau, std::span<const double> y) const;
+  [[nodiscard]] double alpha_reference(double tau, std::span<const double> y) const;
+
   /// State matrix of the unstalled system (dCz = 0 at every station): y' = A y + forcing.
   [[nodiscard]] Eigen::MatrixXd linear_state_matrix() const;
 
   [[nodiscard]] const StripStructure& structure() const { return structure_; }
   [[nodiscard]] const StaticDeviation& deviation() const { return deviation_; }
   [[nodiscard]] double speed_m_s() const { return speed_; }
+  [[nodiscard]] double semi_chord_m() const { return structure_.semi_chord_m; }
   [[nodiscard]] double seconds_per_tau() const { return structure_.semi_chord_m / speed_; }
   [[nodiscard]] std::uint64_t rhs_evaluations() const { return rhs_calls_; }
 
@@ -122,6 +132,7 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
   std::vector<int> regions_;
   std::vector<StaticDeviation::Segment> segments_;  // of regions_
   std::size_t section_mode_ = 0;
+  std::size_t monitor_ = 0;
   double alpha_limit_ = 1.0, modal_limit_ = 1e3;
   double gust_alpha_ = 0.0, gust_start_tau_ = 0.0, gust_length_tau_ = 0.0;
 

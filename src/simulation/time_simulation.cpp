@@ -1,6 +1,7 @@
 #include "simulation/time_simulation.hpp"
 
 #include "integrators/event_driven_integration.hpp"
+#include "model/modal_model.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/finite.hpp"
 #include "numerics/option_checks.hpp"
@@ -112,9 +113,71 @@ std::string state_name(const AeroelasticSystem& system, std::size_t i) {
   return k < 4 ? kStall[k] : fmt::format("component {}", i);
 }
 
+// The name of state component i (StripAeroelasticSystem's layout), for messages.
+std::string state_name(const StripAeroelasticSystem& system, std::size_t i) {
+  const auto n = static_cast<std::size_t>(system.modes());
+  if (i < n) return fmt::format("q{}", i + 1);
+  if (i < 2 * n) return fmt::format("q{}'", i - n + 1);
+  const std::size_t poles = system.lag_poles();
+  if (i < system.index_cl2(0)) {
+    return fmt::format("the lag state z[{}][{}] of station {}", (i - 2 * n) % poles, (i - 2 * n) / poles,
+                       (i - 2 * n) / poles + 1);
+  }
+  constexpr const char* kStall[] = {"CL2", "CL2'", "CM2", "CM2'"};
+  const std::size_t k = i - system.index_cl2(0);
+  return k < 4 * static_cast<std::size_t>(system.stations())
+             ? fmt::format("{} of station {}", kStall[k % 4], k / 4 + 1)
+             : fmt::format("component {}", i);
+}
+
 double default_output_interval_s(const AeroelasticSystem& system) {
   const double omega_max = system.structure().natural_frequencies_rad_s.maxCoeff();
   return 2.0 * std::numbers::pi / omega_max / 40.0;
+}
+
+double default_output_interval_s(const StripAeroelasticSystem& system) {
+  const double omega_max =
+      undamped_natural_frequencies_rad_s(system.structure().mass, system.structure().stiffness_omega).maxCoeff();
+  return 2.0 * std::numbers::pi / omega_max / 40.0;
+}
+
+// What the run needs of each system beyond OdeSystem: its events, its regions, its modes.
+std::size_t mode_count(const AeroelasticSystem&) { return 2; }
+std::size_t mode_count(const StripAeroelasticSystem& s) { return static_cast<std::size_t>(s.modes()); }
+std::size_t alpha_limit_event(const AeroelasticSystem&) { return kEventAlphaLimit; }
+std::size_t alpha_limit_event(const StripAeroelasticSystem& s) { return s.event_alpha_limit(); }
+std::size_t modal_limit_event(const AeroelasticSystem&) { return kEventModalLimit; }
+std::size_t modal_limit_event(const StripAeroelasticSystem& s) { return s.event_modal_limit(); }
+std::size_t section_event(const AeroelasticSystem&) { return kEventSection; }
+std::size_t section_event(const StripAeroelasticSystem& s) { return s.event_section(); }
+const char* alpha_bound_where(const AeroelasticSystem&) { return "at the reference station"; }
+const char* alpha_bound_where(const StripAeroelasticSystem&) { return "at a station"; }
+int region_at(const AeroelasticSystem& s) { return s.region(); }
+int region_at(const StripAeroelasticSystem& s) { return s.regions()[s.monitor_station()]; }
+
+// Switches the regions of the node events that crossed; true if any did (a restart).
+bool switch_crossed_regions(AeroelasticSystem& system, std::span<const int> dirs, double tau,
+                            std::span<const double> y) {
+  bool switched = false;
+  for (int e : {kEventNodeBelow, kEventNodeAbove}) {
+    if (dirs[e] != 0) {
+      system.update_region_after_event(e, dirs[e], system.alpha_reference(tau, y));
+      switched = true;
+    }
+  }
+  return switched;
+}
+
+bool switch_crossed_regions(StripAeroelasticSystem& system, std::span<const int> dirs, double tau,
+                            std::span<const double> y) {
+  bool switched = false;
+  for (std::size_t k = 0; k < 2 * static_cast<std::size_t>(system.stations()); ++k) {
+    if (dirs[k] != 0) {
+      system.cross(k, dirs[k], tau, y);
+      switched = true;
+    }
+  }
+  return switched;
 }
 
 }  // namespace
@@ -359,12 +422,15 @@ namespace {
 /// The time-domain run as the caller of integrate_with_events: the history and the settled
 /// cycle's samples as outputs, the break points (impulses, gust edges) as stop times, and at
 /// every step the outcome logic (divergence, kink crossings, the Poincare section, decay).
+/// `System` is AeroelasticSystem or StripAeroelasticSystem (the overloads above).
+template <class System>
 class SimulationRun {
  public:
-  SimulationRun(AeroelasticSystem& system, const Eigen::Vector2d& equilibrium_q, const SimulationOptions& options,
+  SimulationRun(System& system, std::span<const double> equilibrium_q, const SimulationOptions& options,
                 const std::vector<ModalImpulse>& impulses, std::vector<double> break_points, double tau_end,
                 std::span<const double> y0, SimulationSummary& summary)
-      : system_(system), equilibrium_q_(equilibrium_q), options_(options), impulses_(impulses),
+      : system_(system), modes_(mode_count(system)), equilibrium_q_(equilibrium_q.begin(), equilibrium_q.end()),
+        options_(options), impulses_(impulses),
         break_points_(std::move(break_points)), tau_end_(tau_end), s_per_tau_(system.seconds_per_tau()),
         mode_(static_cast<std::size_t>(options.section_mode)),
         n_samples_(static_cast<std::size_t>(options.harmonic_samples)),
@@ -413,24 +479,20 @@ class SimulationRun {
     bool restart = false;
     if (step.status == StepStatus::kEventFound) {
       const std::span<const int> dirs = step.events;
-      if (dirs[kEventAlphaLimit] < 0 || dirs[kEventModalLimit] < 0) {
+      const bool alpha_bound = dirs[alpha_limit_event(system_)] < 0;
+      if (alpha_bound || dirs[modal_limit_event(system_)] < 0) {
         summary_.event_time_s = t_now * s_per_tau_;
         return stop(Outcome::kDiverged,
-                    dirs[kEventAlphaLimit] < 0
-                        ? fmt::format("diverged at t = {:.6g} s: |alpha| at the reference station "
-                                      "reached the bound {:.4g} deg",
-                                      t_now * s_per_tau_, options_.alpha_limit_rad * kDegPerRad)
+                    alpha_bound
+                        ? fmt::format("diverged at t = {:.6g} s: |alpha| {} reached the bound {:.4g} deg",
+                                      t_now * s_per_tau_, alpha_bound_where(system_),
+                                      options_.alpha_limit_rad * kDegPerRad)
                         : fmt::format("diverged at t = {:.6g} s: the modal amplitude |q| reached "
                                       "the bound {:.4g}",
                                       t_now * s_per_tau_, options_.modal_limit));
       }
-      for (int e : {kEventNodeBelow, kEventNodeAbove}) {
-        if (dirs[e] != 0) {
-          system_.update_region_after_event(e, dirs[e], system_.alpha_reference(t_now, y));
-          restart = true;
-        }
-      }
-      if (dirs[kEventSection] < 0) {
+      restart = switch_crossed_regions(system_, dirs, t_now, y);
+      if (dirs[section_event(system_)] < 0) {
         tracker_.add_maximum(t_now, y[mode_]);
         const double min_amplitude = 1e-9 * std::max(1.0, std::abs(y[mode_]));
         if (!settled_ && tracker_.settled(options_.settle_cycles, options_.settle_tolerance, min_amplitude)) {
@@ -439,7 +501,7 @@ class SimulationRun {
           sample_period_ = tracker_.last_period();
           take_sample(t_now, y);
           state_at_start_.assign(y.begin(), y.end());
-          region_at_start_ = system_.region();
+          region_at_start_ = region_at(system_);
         }
       }
     }
@@ -462,8 +524,8 @@ class SimulationRun {
       restart_state.assign(y.begin(), y.end());
       for (const ModalImpulse& i : impulses_) {
         if (std::abs(i.time_s / s_per_tau_ - t_now) <= 1e-12 * std::max(1.0, t_now)) {
-          restart_state[2] += i.q_rate_per_s[0] * s_per_tau_;
-          restart_state[3] += i.q_rate_per_s[1] * s_per_tau_;
+          restart_state[modes_] += i.q_rate_per_s[0] * s_per_tau_;
+          restart_state[modes_ + 1] += i.q_rate_per_s[1] * s_per_tau_;
           peak_deviation_ = std::max(peak_deviation_, deviation(restart_state));
         }
       }
@@ -492,7 +554,8 @@ class SimulationRun {
   void record(double tau, std::span<const double> y) {
     const StationOutputs o = system_.outputs(tau, y);
     const double b = system_.semi_chord_m();
-    summary_.history.push_back({tau * s_per_tau_, tau, y[0], y[1], y[2] / s_per_tau_, y[3] / s_per_tau_,
+    const double q2 = modes_ > 1 ? y[1] : 0.0, q2_rate = modes_ > 1 ? y[modes_ + 1] : 0.0;
+    summary_.history.push_back({tau * s_per_tau_, tau, y[0], q2, y[modes_] / s_per_tau_, q2_rate / s_per_tau_,
                                 o.h_elastic_axis * b, o.theta * kDegPerRad, o.alpha * kDegPerRad, o.cl, o.cm,
                                 o.cl2, o.cm2});
   }
@@ -500,8 +563,12 @@ class SimulationRun {
   // "Decayed" is measured on the structural state's distance from the static equilibrium.
   // (Once per step: a plain root, not std::hypot, whose overflow guard costs more here.)
   [[nodiscard]] double deviation(std::span<const double> y) const {
-    const double d0 = y[0] - equilibrium_q_[0], d1 = y[1] - equilibrium_q_[1];
-    return std::sqrt(d0 * d0 + d1 * d1 + y[2] * y[2] + y[3] * y[3]);
+    double sum = 0.0;
+    for (std::size_t k = 0; k < modes_; ++k) {
+      const double d = y[k] - equilibrium_q_[k];
+      sum += d * d + y[modes_ + k] * y[modes_ + k];
+    }
+    return std::sqrt(sum);
   }
 
   // The next of the settled periods' uniform samples (statistics from the first period).
@@ -512,7 +579,7 @@ class SimulationRun {
   void take_sample(double tau, std::span<const double> y) {
     const StationOutputs o = system_.outputs(tau, y);
     s_q1_.push_back(y[0]);
-    s_q2_.push_back(y[1]);
+    s_q2_.push_back(modes_ > 1 ? y[1] : 0.0);
     s_alpha_.push_back(o.alpha * kDegPerRad);
     s_cl_.push_back(o.cl);
     s_cm_.push_back(o.cm);
@@ -569,8 +636,9 @@ class SimulationRun {
     return StepAction::kStop;
   }
 
-  AeroelasticSystem& system_;
-  const Eigen::Vector2d& equilibrium_q_;
+  System& system_;
+  std::size_t modes_;
+  std::vector<double> equilibrium_q_;
   const SimulationOptions& options_;
   const std::vector<ModalImpulse>& impulses_;
   std::vector<double> break_points_;  // in tau, sorted, within the run
@@ -600,11 +668,11 @@ class SimulationRun {
 
 }  // namespace
 
-SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<double> y0,
-                                      const Eigen::Vector2d& equilibrium_q,
-                                      const SimulationOptions& options,
-                                      const std::vector<ModalImpulse>& impulses,
-                                      std::vector<double> break_points_s) {
+namespace {
+template <class System>
+SimulationSummary run_from_state(System& system, std::vector<double> y0, std::span<const double> equilibrium_q,
+                                 const SimulationOptions& options, const std::vector<ModalImpulse>& impulses,
+                                 std::vector<double> break_points_s) {
   const auto wall_start = std::chrono::steady_clock::now();
   SimulationSummary summary;
   summary.speed_m_s = system.speed_m_s();
@@ -635,7 +703,7 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
 
   const std::unique_ptr<TimeIntegrator> backend = make_integrator(system, options);
   TimeIntegrator& integrator = *backend;
-  SimulationRun run(system, equilibrium_q, options, impulses, std::move(break_points), tau_end, y0, summary);
+  SimulationRun<System> run(system, equilibrium_q, options, impulses, std::move(break_points), tau_end, y0, summary);
   const IntegrationRun integration = integrate_with_events(integrator, 0.0, y0, tau_end, run, options.max_steps);
 
   auto finish = [&](Outcome outcome, std::string why) {
@@ -683,6 +751,31 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
                 fmt::format("unsettled: no decay, settled limit cycle or divergence within "
                             "{:.6g} s ({} cycles counted)",
                             options.duration_s, run.cycles()));
+}
+}  // namespace
+
+SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<double> y0,
+                                      const Eigen::Vector2d& equilibrium_q,
+                                      const SimulationOptions& options,
+                                      const std::vector<ModalImpulse>& impulses,
+                                      std::vector<double> break_points_s) {
+  return run_from_state(system, std::move(y0), std::span<const double>(equilibrium_q.data(), 2), options, impulses,
+                        std::move(break_points_s));
+}
+
+SimulationSummary simulate_from_state(StripAeroelasticSystem& system, std::vector<double> y0,
+                                      const Eigen::VectorXd& equilibrium_q, const SimulationOptions& options,
+                                      std::vector<double> break_points_s) {
+  if (equilibrium_q.size() != system.modes() || y0.size() != system.state_size()) {
+    SimulationSummary refused;
+    refused.speed_m_s = system.speed_m_s();
+    refused.termination = fmt::format("simulate_from_state: the state has {} components and the equilibrium {} modes; "
+                                      "the strip system has {} states and {} modes",
+                                      y0.size(), equilibrium_q.size(), system.state_size(), system.modes());
+    return refused;
+  }
+  return run_from_state(system, std::move(y0), std::span<const double>(equilibrium_q.data(), system.modes()), options,
+                        {}, std::move(break_points_s));
 }
 
 std::string SimulationSummary::BriefReport() const {

@@ -16,6 +16,7 @@
 #include "integrators/odeint_integrator.hpp"
 #include "model/aeroelastic_system.hpp"
 #include "model/model_definition.hpp"
+#include "model/strip_aeroelastic_system.hpp"
 #include "model/static_equilibrium.hpp"
 #include "simulation/limit_cycle.hpp"
 
@@ -183,6 +184,17 @@ SimulationSummary simulate_from_state(AeroelasticSystem& system, std::vector<dou
                                       const Eigen::Vector2d& equilibrium_q,
                                       const SimulationOptions& options,
                                       const std::vector<ModalImpulse>& impulses = {},
+                                      std::vector<double> break_points_s = {});
+
+/// The same for strip theory with n modes and the stall at every station (the state in
+/// StripAeroelasticSystem's layout; the system's regions as set, e.g. by steady_state or
+/// set_regions_from_state): the outcome logic on all n modes (decay on their distance from
+/// `equilibrium_q`), the kinks of every station located and restarted at, the alpha bound on
+/// every station. The history and LimitCycle's q1, q2 are the first two modes; alpha, CL and CM
+/// those of the system's monitor station (StripAeroelasticSystem::set_monitor_station). The
+/// section is on SimulationOptions::section_mode (q1 or q2).
+SimulationSummary simulate_from_state(StripAeroelasticSystem& system, std::vector<double> y0,
+                                      const Eigen::VectorXd& equilibrium_q, const SimulationOptions& options,
                                       std::vector<double> break_points_s = {});
 
 }  // namespace stallflutter
