@@ -134,6 +134,7 @@ constexpr Range kAlphaLimitDeg{0.0, 90.0, true, false};
 struct Draft {
   Case c;
   std::optional<std::string> table_file;  // aero.polar.table_file, relative to the case file
+  TypicalSectionSi si;  // the SI keys of [structure.typical_section], if any is given
 };
 
 /// A finite number (integers accepted) in `range`, stored times `to_si`.
@@ -184,6 +185,8 @@ KeySpec text(std::string_view key, void (*store)(Draft&, std::string)) {
 
 // A captureless lambda that stores a value into a field of the draft's case.
 #define TO(field) [](Draft& d, auto v) { d.c.field = std::move(v); }
+// The same into the draft's SI section.
+#define TO_SI(field) [](Draft& d, auto v) { d.si.field = std::move(v); }
 
 // The keys in the order of docs/cases.md.
 const std::vector<KeySpec>& schema() {
@@ -222,10 +225,13 @@ const std::vector<KeySpec>& schema() {
       number("structure.cantilever.reference_phi_a", kFinite, "",
              TO(model.structure.cantilever.reference_phi_a)),
 
+      // Shared by the nondimensional and the SI forms: stored in both.
       number("structure.typical_section.elastic_axis_a_h", kFinite, "semi-chords",
-             TO(model.structure.section.elastic_axis_a_h)),
+             [](Draft& d, double v) { d.c.model.structure.section.elastic_axis_a_h = d.si.elastic_axis_a_h = v; }),
       number("structure.typical_section.static_unbalance_x_alpha", kFinite, "semi-chords",
-             TO(model.structure.section.static_unbalance_x_alpha)),
+             [](Draft& d, double v) {
+               d.c.model.structure.section.static_unbalance_x_alpha = d.si.static_unbalance_x_alpha = v;
+             }),
       number("structure.typical_section.radius_of_gyration_r_alpha", kFinite, "semi-chords",
              TO(model.structure.section.radius_of_gyration_r_alpha)),
       number("structure.typical_section.frequency_ratio", kFinite, "",
@@ -235,9 +241,33 @@ const std::vector<KeySpec>& schema() {
       number("structure.typical_section.pitch_frequency_rad_s", kFinite, "rad/s",
              TO(model.structure.section.pitch_frequency_rad_s)),
       number("structure.typical_section.plunge_damping_ratio", kFinite, "",
-             TO(model.structure.section.plunge_damping_ratio)),
+             [](Draft& d, double v) { d.c.model.structure.section.plunge_damping_ratio = d.si.plunge_damping_ratio = v; }),
       number("structure.typical_section.pitch_damping_ratio", kFinite, "",
-             TO(model.structure.section.pitch_damping_ratio)),
+             [](Draft& d, double v) { d.c.model.structure.section.pitch_damping_ratio = d.si.pitch_damping_ratio = v; }),
+      number("structure.typical_section.heave_mass_ratio", kFinite, "",
+             TO(model.structure.section.heave_mass_ratio)),
+      number("structure.typical_section.plunge_c2", kFinite, "", TO(model.structure.section.plunge_c2)),
+      number("structure.typical_section.plunge_c3", kFinite, "", TO(model.structure.section.plunge_c3)),
+      number("structure.typical_section.pitch_c2_per_rad", kFinite, "1/rad",
+             TO(model.structure.section.pitch_c2_per_rad)),
+      number("structure.typical_section.pitch_c3_per_rad2", kFinite, "1/rad^2",
+             TO(model.structure.section.pitch_c3_per_rad2)),
+      // The SI form (TypicalSectionSi; one form or the other, check_consistency).
+      number("structure.typical_section.span_m", kFinite, "m", TO_SI(span_m)),
+      number("structure.typical_section.pitch_inertia_kg_m2", kFinite, "kg m^2", TO_SI(pitch_inertia_kg_m2)),
+      number("structure.typical_section.wing_mass_kg", kFinite, "kg", TO_SI(wing_mass_kg)),
+      number("structure.typical_section.heave_mass_kg", kFinite, "kg", TO_SI(heave_mass_kg)),
+      number("structure.typical_section.plunge_stiffness_n_m", kFinite, "N/m", TO_SI(plunge_stiffness_n_m)),
+      number("structure.typical_section.pitch_stiffness_n_m_rad", kFinite, "N m/rad", TO_SI(pitch_stiffness_n_m_rad)),
+      number("structure.typical_section.plunge_stiffness2_n_m2", kFinite, "N/m^2", TO_SI(plunge_stiffness2_n_m2)),
+      number("structure.typical_section.plunge_stiffness3_n_m3", kFinite, "N/m^3", TO_SI(plunge_stiffness3_n_m3)),
+      number("structure.typical_section.pitch_stiffness2_n_m_rad2", kFinite, "N m/rad^2",
+             TO_SI(pitch_stiffness2_n_m_rad2)),
+      number("structure.typical_section.pitch_stiffness3_n_m_rad3", kFinite, "N m/rad^3",
+             TO_SI(pitch_stiffness3_n_m_rad3)),
+      number("structure.typical_section.plunge_damping_n_s_m", kFinite, "N s/m", TO_SI(plunge_damping_n_s_m)),
+      number("structure.typical_section.pitch_damping_n_m_s_rad", kFinite, "N m s/rad",
+             TO_SI(pitch_damping_n_m_s_rad)),
 
       number("aero.lift.s1", kFinite, "", TO(model.aero.lift.s1)),
       number("aero.lift.s2", kFinite, "", TO(model.aero.lift.s2)),
@@ -262,10 +292,11 @@ const std::vector<KeySpec>& schema() {
       number("aero.stall.r30", kFinite, "", TO(model.aero.stall.r30)),
       number("aero.stall.r32", kFinite, "", TO(model.aero.stall.r32)),
 
-      choice("aero.polar.kind", {"break_point", "table"},
+      choice("aero.polar.kind", {"break_point", "table", "linear"},
              [](Draft& d, std::size_t i) {
-               d.c.model.aero.polar.kind =
-                   i == 0 ? PolarDefinition::Kind::kBreakPoint : PolarDefinition::Kind::kTable;
+               d.c.model.aero.polar.kind = i == 0   ? PolarDefinition::Kind::kBreakPoint
+                                           : i == 1 ? PolarDefinition::Kind::kTable
+                                                    : PolarDefinition::Kind::kLinear;
              }),
       angle("aero.polar.stall_angle_deg", kFinite, TO(model.aero.polar.stall_angle_rad)),
       number("aero.polar.lift_deviation_slope_per_rad", kFinite, "1/rad",
@@ -316,6 +347,7 @@ const std::vector<KeySpec>& schema() {
 }
 
 #undef TO
+#undef TO_SI
 
 const KeySpec* find_spec(std::string_view key) {
   const auto& keys = schema();
@@ -568,9 +600,66 @@ void CaseReader::check_applicability() const {
   }
 }
 
+// The keys only the nondimensional form of [structure.typical_section] has, and those only the
+// SI form has (elastic_axis_a_h, static_unbalance_x_alpha and the damping ratios are shared).
+constexpr std::string_view kSectionGroupKeys[] = {
+    "structure.typical_section.radius_of_gyration_r_alpha", "structure.typical_section.frequency_ratio",
+    "structure.typical_section.mass_ratio_mu",              "structure.typical_section.pitch_frequency_rad_s",
+    "structure.typical_section.heave_mass_ratio",           "structure.typical_section.plunge_c2",
+    "structure.typical_section.plunge_c3",                  "structure.typical_section.pitch_c2_per_rad",
+    "structure.typical_section.pitch_c3_per_rad2",
+};
+constexpr std::string_view kSectionSiKeys[] = {
+    "structure.typical_section.span_m",
+    "structure.typical_section.pitch_inertia_kg_m2",
+    "structure.typical_section.wing_mass_kg",
+    "structure.typical_section.heave_mass_kg",
+    "structure.typical_section.plunge_stiffness_n_m",
+    "structure.typical_section.pitch_stiffness_n_m_rad",
+    "structure.typical_section.plunge_stiffness2_n_m2",
+    "structure.typical_section.plunge_stiffness3_n_m3",
+    "structure.typical_section.pitch_stiffness2_n_m_rad2",
+    "structure.typical_section.pitch_stiffness3_n_m_rad3",
+    "structure.typical_section.plunge_damping_n_s_m",
+    "structure.typical_section.pitch_damping_n_m_s_rad",
+};
+// The SI keys without which the SI form is incomplete (no default makes physical sense).
+constexpr std::string_view kSectionSiRequired[] = {
+    "structure.typical_section.pitch_inertia_kg_m2",  "structure.typical_section.wing_mass_kg",
+    "structure.typical_section.heave_mass_kg",        "structure.typical_section.plunge_stiffness_n_m",
+    "structure.typical_section.pitch_stiffness_n_m_rad",
+};
+
 // Rules about the file that involve more than one key.
 void CaseReader::check_consistency(const Draft& d) const {
   const ModelDefinition& m = d.c.model;
+  const std::string_view* si_key = nullptr;
+  for (const std::string_view& k : kSectionSiKeys) {
+    if (si_key == nullptr && lookup(root_, k) != nullptr) si_key = &k;
+  }
+  if (si_key != nullptr) {
+    for (const std::string_view& k : kSectionGroupKeys) {
+      if (lookup(root_, k) != nullptr) {
+        fail(k, fmt::format("{} (the nondimensional form) and {} (the SI form) are both given: "
+                            "[structure.typical_section] takes one form or the other (docs/cases.md)",
+                            k, *si_key));
+      }
+    }
+    for (const std::string_view& k : kSectionSiRequired) {
+      if (lookup(root_, k) == nullptr) {
+        fail(*si_key, fmt::format("{} is given, so [structure.typical_section] is in SI and needs {} too",
+                                  *si_key, k));
+      }
+    }
+    for (const auto& [damper, ratio] :
+         {std::pair{"structure.typical_section.plunge_damping_n_s_m", "structure.typical_section.plunge_damping_ratio"},
+          std::pair{"structure.typical_section.pitch_damping_n_m_s_rad",
+                    "structure.typical_section.pitch_damping_ratio"}}) {
+      if (lookup(root_, damper) != nullptr && lookup(root_, ratio) != nullptr) {
+        fail(damper, fmt::format("{} and {} are both given: the damping is one or the other", damper, ratio));
+      }
+    }
+  }
   if (m.aero.polar.kind == PolarDefinition::Kind::kTable && !d.table_file) {
     fail("aero.polar.kind",
          "aero.polar.kind = \"table\" needs aero.polar.table_file, a CSV file "
@@ -606,6 +695,9 @@ Draft CaseReader::read() const {
   check_applicability();
   check_consistency(d);
   load_polar_table(d);
+  for (const std::string_view& k : kSectionSiKeys) {
+    if (lookup(root_, k) != nullptr) d.c.model.structure.section_si = d.si;
+  }
   // The physics rules: the library's, so that the file and the library accept the same models.
   if (std::string why, key; !d.c.model.Validate(&why, &key)) fail(key, why);
   return d;

@@ -205,6 +205,17 @@ void HarmonicBalanceN::structure_residual(const V& v, const T& omega, const T& b
       r[i * w + 2 * n] = fs;
     }
   }
+  // The polynomial springs by AFT: K_ii (b/U)^2 (c2_i q_i^2 + c3_i q_i^3) sampled and projected
+  // (a cubic of N harmonics has 3N: the 128 N samples project it without aliasing).
+  if (s.nonlinear_stiffness) {
+    for (int i = 0; i < 2; ++i) {
+      const double c2 = s.quadratic_stiffness[i], c3 = s.cubic_stiffness[i];
+      if (c2 == 0.0 && c3 == 0.0) continue;
+      const Vector<T> x = basis<T>(0) * (*q[i]);
+      const Vector<T> f = x.array().square() * (T(c2) + T(c3) * x.array());
+      r.segment(i * w, w) += (s.stiffness_omega(i, i) * b_over_u * b_over_u) * (basis<T>(3) * f);
+    }
+  }
 }
 
 template <class T>
@@ -347,6 +358,19 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
       jac(i * w + sn, 2 * w + sn) = -hl[i];
       jac(i * w + c, 3 * w + c) = -hm[i];
       jac(i * w + sn, 3 * w + sn) = -hm[i];
+    }
+  }
+
+  // The polynomial springs: d/dq_i of P (K_ii (b/U)^2 (c2 x^2 + c3 x^3)), x = E0 q_i, is the
+  // multiplication operator of the pointwise slope K_ii (b/U)^2 (2 c2 x + 3 c3 x^2).
+  if (s.nonlinear_stiffness) {
+    for (int i = 0; i < 2; ++i) {
+      const double c2 = s.quadratic_stiffness[i], c3 = s.cubic_stiffness[i];
+      if (c2 == 0.0 && c3 == 0.0) continue;
+      const Eigen::VectorXd x = e0_ * (i == 0 ? q1 : q2);
+      const Eigen::VectorXd slope = (s.stiffness_omega(i, i) * b_over_u * b_over_u) *
+                                    (2.0 * c2 * x.array() + 3.0 * c3 * x.array().square()).matrix();
+      jac.block(i * w, i * w, w, w) += multiplication_operator(products_ * slope);
     }
   }
 

@@ -57,6 +57,8 @@ AeroelasticSystem::AeroelasticSystem(const ModelDefinition& d, double speed_m_s)
   acc_per_alpha_u_rate_ = effective_mass_inverse_ * s1_int_;
   acc_per_cl2_ = effective_mass_inverse_ * lift_nl_;
   acc_per_cm2_ = effective_mass_inverse_ * moment_nl_;
+  nonlinear_stiffness_ = structure_.nonlinear_stiffness;
+  acc_per_restoring_ = effective_mass_inverse_ * stiffness_.diagonal().asDiagonal();
 }
 
 void AeroelasticSystem::set_gust(const Gust& gust) {
@@ -94,6 +96,13 @@ double AeroelasticSystem::uniform_alpha_rate(double tau) const {
   r.acc = acc_per_q_ * r.q + acc_per_v_ * r.v + acc_per_alpha_u_ * r.alpha_u +
           acc_per_alpha_u_rate_ * r.alpha_u_rate + acc_per_cl2_ * y[index_cl2()] +
           acc_per_cm2_ * y[index_cm2()] + effective_mass_inverse_ * lag_load;
+  // The polynomial springs' K_ii (c2_i q_i^2 + c3_i q_i^3): one predictable branch, so that a
+  // linear structure pays nothing for it.
+  if (nonlinear_stiffness_) {
+    const StructuralModel& st = structure_;
+    r.acc -= acc_per_restoring_ *
+             r.q.cwiseProduct(r.q).cwiseProduct(st.quadratic_stiffness + st.cubic_stiffness.cwiseProduct(r.q));
+  }
   const Eigen::Vector2d& hr = structure_.h_reference;
   const Eigen::Vector2d& tr = structure_.theta_reference;
   r.alpha = r.alpha_u + tr.dot(r.q) - hr.dot(r.v);

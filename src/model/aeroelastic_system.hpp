@@ -100,12 +100,13 @@ class AeroelasticSystem final : public OdeSystem {
   [[nodiscard]] StationOutputs outputs(double tau, std::span<const double> y) const;
   [[nodiscard]] double alpha_reference(double tau, std::span<const double> y) const;
 
-  /// State at rest in the static aeroelastic equilibrium with modal displacement q (lags and
+  /// State at rest with modal displacement q (lags and
   /// stall parts at their steady values for the region of alpha there). Sets the region.
   std::vector<double> steady_state(const Eigen::Vector2d& q);
 
   /// State matrix of the unstalled (linear) system, dCz = 0: y' = A y + forcing. Assembled
-  /// from the modal matrices directly, not by differencing rhs().
+  /// from the modal matrices directly, not by differencing rhs(). With a polynomial spring it
+  /// is the linearisation about q = 0 (the linear stiffness K(U)).
   [[nodiscard]] Eigen::MatrixXd linear_state_matrix() const;
 
   // Quantities the static and linear analyses use.
@@ -160,6 +161,8 @@ class AeroelasticSystem final : public OdeSystem {
   Eigen::Vector2d lift_nl_, moment_nl_;  // int H, 2 int Theta
   Eigen::Matrix2d acc_per_q_, acc_per_v_;  // (M - M_a)^-1 times the loads per input
   Eigen::Vector2d acc_per_alpha_u_, acc_per_alpha_u_rate_, acc_per_cl2_, acc_per_cm2_;
+  bool nonlinear_stiffness_ = false;       // structure_.nonlinear_stiffness
+  Eigen::Matrix2d acc_per_restoring_;      // (M - M_a)^-1 diag(K(U)): per unit c2 q^2 + c3 q^3
   mutable std::uint64_t rhs_calls_ = 0;
 };
 

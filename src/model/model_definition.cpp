@@ -27,6 +27,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr ValueRange kFinite{};
 constexpr ValueRange kPositive{0.0, kInf, true, true};
 constexpr ValueRange kDampingRatio{0.0, 1.0, false, true};
+constexpr ValueRange kNonNegative{0.0, kInf, false, true};
+constexpr ValueRange kAtLeastOne{1.0, kInf, false, true};
 constexpr ValueRange kClosedUnit{0.0, 1.0, false, false};
 constexpr ValueRange kClosedSymmetric{-1.0, 1.0, false, false};
 constexpr ValueRange kOpenSymmetric{-1.0, 1.0, true, true};
@@ -97,12 +99,67 @@ void check_section(const TypicalSection& s, Rules& r) {
   r.in("structure.typical_section.pitch_frequency_rad_s", s.pitch_frequency_rad_s, kPositive, "rad/s");
   r.in("structure.typical_section.plunge_damping_ratio", s.plunge_damping_ratio, kDampingRatio);
   r.in("structure.typical_section.pitch_damping_ratio", s.pitch_damping_ratio, kDampingRatio);
-  // The mass matrix mu pi [[1, -x], [-x, r^2]] is positive definite only if r > |x|.
-  if (r.ok() && !(s.radius_of_gyration_r_alpha > std::abs(s.static_unbalance_x_alpha))) {
+  r.in("structure.typical_section.heave_mass_ratio", s.heave_mass_ratio, kAtLeastOne,
+       "m_T / m: the heave mass includes the wing's");
+  r.in("structure.typical_section.plunge_c2", s.plunge_c2, kFinite);
+  r.in("structure.typical_section.plunge_c3", s.plunge_c3, kFinite);
+  r.in("structure.typical_section.pitch_c2_per_rad", s.pitch_c2_per_rad, kFinite, "1/rad");
+  r.in("structure.typical_section.pitch_c3_per_rad2", s.pitch_c3_per_rad2, kFinite, "1/rad^2");
+  // The mass matrix mu pi [[m_T/m, -x], [-x, r^2]] is positive definite only if
+  // r^2 m_T/m > x^2, i.e. r > |x| when the heave mass is the wing's.
+  const double ratio = s.heave_mass_ratio;
+  if (r.ok() && ratio == 1.0 && !(s.radius_of_gyration_r_alpha > std::abs(s.static_unbalance_x_alpha))) {
     const std::string_view key = "structure.typical_section.radius_of_gyration_r_alpha";
     r.fail(key, fmt::format("{} = {}: must exceed |structure.typical_section.static_unbalance_x_alpha| "
                             "= {} (else the mass matrix is not positive definite)",
                             key, s.radius_of_gyration_r_alpha, std::abs(s.static_unbalance_x_alpha)));
+  } else if (r.ok() && !(s.radius_of_gyration_r_alpha * s.radius_of_gyration_r_alpha * ratio >
+                         s.static_unbalance_x_alpha * s.static_unbalance_x_alpha)) {
+    const std::string_view key = "structure.typical_section.radius_of_gyration_r_alpha";
+    r.fail(key, fmt::format("{} = {}: must exceed |structure.typical_section.static_unbalance_x_alpha| / "
+                            "sqrt(structure.typical_section.heave_mass_ratio) = {} (else the mass matrix "
+                            "is not positive definite)",
+                            key, s.radius_of_gyration_r_alpha,
+                            std::abs(s.static_unbalance_x_alpha) / std::sqrt(ratio)));
+  }
+}
+
+// The SI form's own rules, named by its keys; the groups it resolves to are then checked by
+// check_section (only the positive-definite mass matrix can still fail there, and is worded
+// for the SI keys here first).
+void check_section_si(const TypicalSectionSi& s, double semi_chord_m, Rules& r) {
+  constexpr std::string_view p = "structure.typical_section.";
+  auto key = [&](std::string_view k) { return fmt::format("{}{}", p, k); };
+  r.in(key("span_m"), s.span_m, kPositive, "m");
+  r.in(key("elastic_axis_a_h"), s.elastic_axis_a_h, kClosedSymmetric, "semi-chords");
+  r.in(key("static_unbalance_x_alpha"), s.static_unbalance_x_alpha, kOpenSymmetric, "semi-chords");
+  r.in(key("pitch_inertia_kg_m2"), s.pitch_inertia_kg_m2, kPositive, "kg m^2");
+  r.in(key("wing_mass_kg"), s.wing_mass_kg, kPositive, "kg");
+  r.in(key("heave_mass_kg"), s.heave_mass_kg, kPositive, "kg");
+  if (r.ok() && !(s.heave_mass_kg >= s.wing_mass_kg)) {
+    r.fail(key("heave_mass_kg"),
+           fmt::format("{} = {}: must be >= {} = {} (kg; the mass moving in heave includes the wing's)",
+                       key("heave_mass_kg"), s.heave_mass_kg, key("wing_mass_kg"), s.wing_mass_kg));
+  }
+  r.in(key("plunge_stiffness_n_m"), s.plunge_stiffness_n_m, kPositive, "N/m");
+  r.in(key("pitch_stiffness_n_m_rad"), s.pitch_stiffness_n_m_rad, kPositive, "N m/rad");
+  r.in(key("plunge_stiffness2_n_m2"), s.plunge_stiffness2_n_m2, kFinite, "N/m^2");
+  r.in(key("plunge_stiffness3_n_m3"), s.plunge_stiffness3_n_m3, kFinite, "N/m^3");
+  r.in(key("pitch_stiffness2_n_m_rad2"), s.pitch_stiffness2_n_m_rad2, kFinite, "N m/rad^2");
+  r.in(key("pitch_stiffness3_n_m_rad3"), s.pitch_stiffness3_n_m_rad3, kFinite, "N m/rad^3");
+  if (s.plunge_damping_n_s_m) r.in(key("plunge_damping_n_s_m"), *s.plunge_damping_n_s_m, kNonNegative, "N s/m");
+  if (s.pitch_damping_n_m_s_rad) {
+    r.in(key("pitch_damping_n_m_s_rad"), *s.pitch_damping_n_m_s_rad, kNonNegative, "N m s/rad");
+  }
+  r.in(key("plunge_damping_ratio"), s.plunge_damping_ratio, kDampingRatio);
+  r.in(key("pitch_damping_ratio"), s.pitch_damping_ratio, kDampingRatio);
+  // I_alpha m_T > (m_w x_alpha b)^2: the mass matrix is positive definite.
+  const double unbalance = s.wing_mass_kg * s.static_unbalance_x_alpha * semi_chord_m;
+  if (r.ok() && !(s.pitch_inertia_kg_m2 * s.heave_mass_kg > unbalance * unbalance)) {
+    r.fail(key("pitch_inertia_kg_m2"),
+           fmt::format("{} = {}: must exceed (m_w x_alpha b)^2 / m_T = {} (kg m^2; else the mass matrix is "
+                       "not positive definite)",
+                       key("pitch_inertia_kg_m2"), s.pitch_inertia_kg_m2, unbalance * unbalance / s.heave_mass_kg));
   }
 }
 
@@ -129,7 +186,9 @@ void check_aero(const AerodynamicsDefinition& a, Rules& r) {
   r.in("aero.stall.r30", s.r30, kFinite);
   r.in("aero.stall.r32", s.r32, kFinite);
   const PolarDefinition& p = a.polar;
-  if (p.kind == PolarDefinition::Kind::kBreakPoint) {
+  if (p.kind == PolarDefinition::Kind::kLinear) {
+    // attached flow: nothing to check
+  } else if (p.kind == PolarDefinition::Kind::kBreakPoint) {
     r.angle_in("aero.polar.stall_angle_deg", p.stall_angle_rad, kStallAngleDeg);
     r.in("aero.polar.lift_deviation_slope_per_rad", p.lift_deviation_slope, kFinite, "1/rad");
     r.in("aero.polar.moment_deviation_slope_per_rad", p.moment_deviation_slope, kFinite, "1/rad");
@@ -178,7 +237,7 @@ void check_groups(const ModelDefinition& d, Rules& r) {
                  {"structure.cantilever.torsion_frequency_rad_s", w.torsion_frequency_rad_s}},
                 r);
   } else {
-    const TypicalSection& s = d.structure.section;
+    const TypicalSection s = d.typical_section();
     check_group("mass ratio", "mu", s.mass_ratio_mu, {{"structure.typical_section.mass_ratio_mu", s.mass_ratio_mu}}, r);
     check_group("frequency ratio", "omega_h / omega_alpha", s.frequency_ratio,
                 {{"structure.typical_section.frequency_ratio", s.frequency_ratio}}, r);
@@ -187,6 +246,37 @@ void check_groups(const ModelDefinition& d, Rules& r) {
 
 }  // namespace
 
+TypicalSection resolve_typical_section(const TypicalSectionSi& si, double semi_chord_m,
+                                       double air_density_kg_m3) {
+  const double b = semi_chord_m, l = si.span_m;
+  const double m = si.wing_mass_kg / l, m_t = si.heave_mass_kg / l, i_a = si.pitch_inertia_kg_m2 / l;
+  const double k_h = si.plunge_stiffness_n_m / l, k_a = si.pitch_stiffness_n_m_rad / l;
+  const double omega_a = std::sqrt(k_a / i_a), omega_h = std::sqrt(k_h / m_t);
+  TypicalSection t;
+  t.elastic_axis_a_h = si.elastic_axis_a_h;
+  t.static_unbalance_x_alpha = si.static_unbalance_x_alpha;
+  t.radius_of_gyration_r_alpha = std::sqrt(i_a / (m * b * b));
+  t.frequency_ratio = omega_h / omega_a;
+  t.mass_ratio_mu = m / (std::numbers::pi * air_density_kg_m3 * b * b);
+  t.pitch_frequency_rad_s = omega_a;
+  t.heave_mass_ratio = m_t / m;
+  t.plunge_damping_ratio = si.plunge_damping_n_s_m ? *si.plunge_damping_n_s_m / l / (2.0 * m_t * omega_h)
+                                                   : si.plunge_damping_ratio;
+  t.pitch_damping_ratio = si.pitch_damping_n_m_s_rad ? *si.pitch_damping_n_m_s_rad / l / (2.0 * i_a * omega_a)
+                                                     : si.pitch_damping_ratio;
+  // The span cancels in these ratios.
+  t.plunge_c2 = si.plunge_stiffness2_n_m2 * b / si.plunge_stiffness_n_m;
+  t.plunge_c3 = si.plunge_stiffness3_n_m3 * b * b / si.plunge_stiffness_n_m;
+  t.pitch_c2_per_rad = si.pitch_stiffness2_n_m_rad2 / si.pitch_stiffness_n_m_rad;
+  t.pitch_c3_per_rad2 = si.pitch_stiffness3_n_m_rad3 / si.pitch_stiffness_n_m_rad;
+  return t;
+}
+
+TypicalSection ModelDefinition::typical_section() const {
+  return structure.section_si ? resolve_typical_section(*structure.section_si, semi_chord_m(), air_density_kg_m3)
+                              : structure.section;
+}
+
 bool ModelDefinition::ValidateSpeed(double speed_m_s, std::string* why) const {
   if (!(speed_m_s > 0.0 && std::isfinite(speed_m_s))) {
     return refuse(why, fmt::format("speed {} m/s: must be positive and finite", speed_m_s));
@@ -194,7 +284,7 @@ bool ModelDefinition::ValidateSpeed(double speed_m_s, std::string* why) const {
   const double omega_alpha = torsion_frequency_rad_s();
   const double omega_h = structure.kind == StructureKind::kCantilever
                              ? structure.cantilever.bending_frequency_rad_s
-                             : structure.section.frequency_ratio * omega_alpha;
+                             : typical_section().frequency_ratio * omega_alpha;
   for (const auto& [name, omega] : {std::pair{"omega_h b / U", omega_h}, std::pair{"omega_alpha b / U", omega_alpha}}) {
     const double k = omega * semi_chord_m() / speed_m_s;
     if (!kGroupWindow.contains(k)) {
@@ -213,6 +303,9 @@ bool ModelDefinition::Validate(std::string* why, std::string* key) const {
   r.angle_in("geometry.root_angle_deg", root_angle_rad, kIncidenceDeg);
   if (structure.kind == StructureKind::kCantilever) {
     check_cantilever(structure.cantilever, r);
+  } else if (structure.section_si) {
+    check_section_si(*structure.section_si, semi_chord_m(), r);
+    if (r.ok()) check_section(typical_section(), r);
   } else {
     check_section(structure.section, r);
   }

@@ -60,17 +60,65 @@ struct CantileverWing {
   std::optional<double> reference_phi_a;
 };
 
-/// The classical two-degree-of-freedom typical section (per unit span).
+/// The classical two-degree-of-freedom typical section (per unit span), nondimensional: the
+/// groups the solvers use. m is the wing's mass (pitch, unbalance), m_T = heave_mass_ratio m
+/// the whole mass moving in heave (wing + carriage, m_T >= m). The restoring forces are
+///     plunge  F_h = k_h b (eta + c2_h eta^2 + c3_h eta^3),  eta = h / b (up),
+///     pitch   M_a = k_alpha (theta + c2_a theta^2 + c3_a theta^3),  theta the elastic pitch (rad),
+/// with k_h = m_T omega_h^2 and k_alpha = I_alpha omega_alpha^2 (docs/model.md, typical section).
 struct TypicalSection {
   double elastic_axis_a_h = -0.5;         ///< elastic axis, semi-chords aft of mid-chord
   double static_unbalance_x_alpha = 0.25; ///< centre of mass aft of the elastic axis / b
-  double radius_of_gyration_r_alpha = 0.5;///< about the elastic axis / b
-  double frequency_ratio = 0.2;           ///< omega_h / omega_alpha
-  double mass_ratio_mu = 100.0;           ///< m / (pi rho b^2)
-  double pitch_frequency_rad_s = 100.0;   ///< omega_alpha
+  double radius_of_gyration_r_alpha = 0.5;///< about the elastic axis / b (of the wing's mass m)
+  double frequency_ratio = 0.2;           ///< omega_h / omega_alpha, omega_h = sqrt(k_h / m_T)
+  double mass_ratio_mu = 100.0;           ///< m / (pi rho b^2), m the wing's mass per span
+  double pitch_frequency_rad_s = 100.0;   ///< omega_alpha = sqrt(k_alpha / I_alpha)
+  double plunge_damping_ratio = 0.0;      ///< c_h / (2 m_T omega_h)
+  double pitch_damping_ratio = 0.0;       ///< c_alpha / (2 I_alpha omega_alpha)
+  double heave_mass_ratio = 1.0;          ///< m_T / m, >= 1
+  double plunge_c2 = 0.0;                 ///< c2_h: per (h/b) (dimensionless)
+  double plunge_c3 = 0.0;                 ///< c3_h: per (h/b)^2
+  double pitch_c2_per_rad = 0.0;          ///< c2_a (1/rad)
+  double pitch_c3_per_rad2 = 0.0;         ///< c3_a (1/rad^2)
+
+  /// True if any polynomial coefficient is nonzero (the right-hand side's one branch).
+  [[nodiscard]] bool nonlinear_stiffness() const {
+    return plunge_c2 != 0.0 || plunge_c3 != 0.0 || pitch_c2_per_rad != 0.0 || pitch_c3_per_rad2 != 0.0;
+  }
+};
+
+/// The same section in SI, as a rig is identified (e.g. cases/bristol-rig-model-1.toml): the
+/// masses, inertia, stiffnesses and dampers of the whole rig, for `span_m` of wing (the loads
+/// are strip loads per metre of span, so span_m = 1 means the values are per metre). h in
+/// metres, up; theta in rad, nose-up. resolve_typical_section turns it into TypicalSection.
+struct TypicalSectionSi {
+  double span_m = 1.0;                      ///< span the masses and stiffnesses are for (m)
+  double elastic_axis_a_h = -0.5;           ///< semi-chords aft of mid-chord
+  double static_unbalance_x_alpha = 0.25;   ///< wing's centre of mass aft of the axis / b
+  double pitch_inertia_kg_m2 = 1.0;         ///< I_alpha about the elastic axis (kg m^2)
+  double wing_mass_kg = 1.0;                ///< m_w (pitch and unbalance)
+  double heave_mass_kg = 1.0;               ///< m_T (wing + carriage), >= m_w
+  double plunge_stiffness_n_m = 1.0;        ///< k_h (N/m)
+  double pitch_stiffness_n_m_rad = 1.0;     ///< k_alpha (N m/rad)
+  double plunge_stiffness2_n_m2 = 0.0;      ///< k_h2 (N/m^2)
+  double plunge_stiffness3_n_m3 = 0.0;      ///< k_h3 (N/m^3)
+  double pitch_stiffness2_n_m_rad2 = 0.0;   ///< k_alpha2 (N m/rad^2)
+  double pitch_stiffness3_n_m_rad3 = 0.0;   ///< k_alpha3 (N m/rad^3)
+  /// Viscous dampers c_h (N s/m) and c_alpha (N m s/rad); unset: the damping ratios below.
+  std::optional<double> plunge_damping_n_s_m, pitch_damping_n_m_s_rad;
   double plunge_damping_ratio = 0.0;
   double pitch_damping_ratio = 0.0;
 };
+
+/// The nondimensional groups of an SI section (per unit span: every mass, inertia, stiffness
+/// and damper divided by span_m), at semi-chord b and density rho:
+///   mu = m_w / (pi rho b^2 span), heave_mass_ratio = m_T / m_w, r_alpha^2 = I_alpha / (m_w b^2),
+///   omega_alpha^2 = k_alpha / I_alpha, omega_h^2 = k_h / m_T, zeta_h = c_h / (2 m_T omega_h),
+///   zeta_alpha = c_alpha / (2 I_alpha omega_alpha), c2_a = k_alpha2 / k_alpha,
+///   c3_a = k_alpha3 / k_alpha, c2_h = k_h2 b / k_h, c3_h = k_h3 b^2 / k_h.
+/// Assumes positive masses, inertia and linear stiffnesses (ModelDefinition::Validate).
+TypicalSection resolve_typical_section(const TypicalSectionSi& si, double semi_chord_m,
+                                       double air_density_kg_m3);
 
 enum class StructureKind { kCantilever, kTypicalSection };
 
@@ -78,11 +126,14 @@ struct StructureDefinition {
   StructureKind kind = StructureKind::kCantilever;
   CantileverWing cantilever;
   TypicalSection section;
+  /// Set: the section is given in SI and `section` is ignored (ModelDefinition::typical_section).
+  std::optional<TypicalSectionSi> section_si;
 };
 
 /// Static polar: the report's single break point, or a table.
 struct PolarDefinition {
-  enum class Kind { kBreakPoint, kTable };
+  /// kLinear: attached flow only, dCz = 0 everywhere (the stall states are never driven).
+  enum class Kind { kBreakPoint, kTable, kLinear };
   Kind kind = Kind::kBreakPoint;
   double stall_angle_rad = 10.0 * kRadPerDeg;  ///< ALPHA1D
   double lift_deviation_slope = 8.6;                          ///< B1 (1/rad)
@@ -117,8 +168,10 @@ struct ModelDefinition {
   /// The physics rules every analysis of the library assumes (docs/cases.md lists them per key):
   /// positive density, chord, masses, inertias, lengths and frequencies; damping ratios in [0, 1);
   /// incidence in (-90, 90) deg; the cantilever's reference station in [0, 1]; the section's
-  /// a_h in [-1, 1], x_alpha in (-1, 1) and r_alpha > |x_alpha| (a positive definite mass
-  /// matrix); finite ONERA coefficients; the ONERA lag's lambda1 > 0 (a stable pole); a break
+  /// a_h in [-1, 1], x_alpha in (-1, 1), heave_mass_ratio >= 1 and r_alpha^2 heave_mass_ratio
+  /// > x_alpha^2 (a positive definite mass matrix; r_alpha > |x_alpha| when the ratio is 1),
+  /// finite polynomial stiffness coefficients; in the SI form positive masses, inertia, span and
+  /// linear stiffnesses, heave_mass_kg >= wing_mass_kg, dampers >= 0; finite ONERA coefficients; the ONERA lag's lambda1 > 0 (a stable pole); a break
   /// point's stall angle in (0, 90) deg; a polar table of >= 2 rows with strictly increasing
   /// angles and finite values (StaticDeviation::check_table). Only the selected structure, lag
   /// and polar are checked. On refusal, *why (if given) is one sentence that starts with the
@@ -140,11 +193,14 @@ struct ModelDefinition {
   [[nodiscard]] bool ValidateSpeed(double speed_m_s, std::string* why) const;
 
   [[nodiscard]] double semi_chord_m() const { return 0.5 * chord_m; }
+  /// The nondimensional typical section the solvers use: structure.section, or the SI form
+  /// resolved (resolve_typical_section) when structure.section_si is set.
+  [[nodiscard]] TypicalSection typical_section() const;
   /// Torsion (pitch) frequency, the reference for U / (b omega_alpha).
   [[nodiscard]] double torsion_frequency_rad_s() const {
     return structure.kind == StructureKind::kCantilever
                ? structure.cantilever.torsion_frequency_rad_s
-               : structure.section.pitch_frequency_rad_s;
+               : typical_section().pitch_frequency_rad_s;
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -151,6 +152,8 @@ double StaticDeviation::stall_angle(double threshold) const {
 
 StaticDeviation make_static_deviation(const AerodynamicsDefinition& aero) {
   const PolarDefinition& p = aero.polar;
+  // Attached flow: no deviation anywhere (nodes at +-90 deg that no analysis reaches).
+  if (p.kind == PolarDefinition::Kind::kLinear) return StaticDeviation::break_point(0.5 * std::numbers::pi, 0.0, 0.0);
   if (p.kind == PolarDefinition::Kind::kTable) {
     std::string why;
     std::optional<StaticDeviation> table = StaticDeviation::tabulated(

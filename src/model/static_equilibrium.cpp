@@ -1,7 +1,9 @@
 #include "model/static_equilibrium.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/bracketing.hpp"
+#include "numerics/damped_newton.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -92,6 +94,44 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
   result.termination = StaticEquilibriumTermination::kFound;
   result.alpha_reference = alpha;
   result.q = q_rigid - q_lift * dev.lift(alpha, region) - q_moment * dev.moment(alpha, region);
+  if (system.structure().nonlinear_stiffness) {
+    // A polynomial spring: damped Newton on q from the linear spring's equilibrium, on
+    //   F(q) = (K - A_s) q + (b/U)^2 f_nl(q) - g theta_R + h_L dCL(alpha) + h_M dCM(alpha),
+    // the branch of dCz taken at each iterate's alpha = theta_R + Theta_ref . q.
+    const double bu2 = system.stiffness()(1, 1) / system.structure().stiffness_omega(1, 1);
+    auto alpha_of = [&](const Eigen::VectorXd& q) { return theta_r + theta_ref.dot(q.head<2>()); };
+    DampedNewtonProblem problem;
+    problem.residual = [&](const Eigen::VectorXd& q, Eigen::VectorXd& f) {
+      const double a = alpha_of(q);
+      const int reg = dev.region(a);
+      f = s * q + bu2 * system.structure().nonlinear_restoring_omega(q.head<2>()) -
+          system.static_aero_forcing() * theta_r + system.stall_lift_vector() * dev.lift(a, reg) +
+          system.stall_moment_vector() * dev.moment(a, reg);
+      return true;
+    };
+    problem.jacobian = [&](const Eigen::VectorXd& q, Eigen::MatrixXd& j) {
+      const int reg = dev.region(alpha_of(q));
+      j = s;
+      j.diagonal() += bu2 * system.structure().nonlinear_restoring_slope_omega(q.head<2>());
+      j += (system.stall_lift_vector() * dev.lift_slope(reg) + system.stall_moment_vector() * dev.moment_slope(reg)) *
+           theta_ref.transpose();
+      return true;
+    };
+    DampedNewtonOptions newton;
+    newton.residual_tolerance = 1e-13 * std::max(1.0, s.cwiseAbs().maxCoeff());
+    newton.step_tolerance = 1e-12;
+    Eigen::VectorXd q = result.q;
+    const DampedNewtonSummary summary = solve_damped_newton(newton, problem, q);
+    if (!summary.converged()) {
+      result.termination = StaticEquilibriumTermination::kNoEquilibrium;
+      result.message = fmt::format("no static equilibrium found with the polynomial spring at {:.6g} m/s: {}",
+                                   system.speed_m_s(), summary.message);
+      return result;
+    }
+    result.q = q.head<2>();
+    alpha = alpha_of(q);
+    result.alpha_reference = alpha;
+  }
   result.stalled = std::abs(alpha) > dev.stall_angle();
   // The walk starts at the root angle, so this happens only when that is past the bound.
   if (std::abs(alpha) > alpha_max) {

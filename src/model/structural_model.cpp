@@ -55,16 +55,20 @@ StructuralModel cantilever_model(const ModelDefinition& d) {
 // there is nothing to integrate. Centre of mass x_alpha b aft of the axis: it moves down under
 // nose-up pitch, hence the negative coupling in the mass matrix (h up).
 StructuralModel section_model(const ModelDefinition& d) {
-  const TypicalSection& t = d.structure.section;
+  const TypicalSection t = d.typical_section();
   const double mp = t.mass_ratio_mu * std::numbers::pi;
+  const double mp_heave = mp * t.heave_mass_ratio;  // m_T / (rho b^2)
   const double r2 = t.radius_of_gyration_r_alpha * t.radius_of_gyration_r_alpha;
   StructuralModel s;
-  s.mass << mp, -mp * t.static_unbalance_x_alpha, -mp * t.static_unbalance_x_alpha, mp * r2;
+  s.mass << mp_heave, -mp * t.static_unbalance_x_alpha, -mp * t.static_unbalance_x_alpha, mp * r2;
   const double wa = t.pitch_frequency_rad_s, wh = t.frequency_ratio * wa;
   s.natural_frequencies_rad_s << wh, wa;
-  s.stiffness_omega.diagonal() << mp * wh * wh, mp * r2 * wa * wa;
-  s.damping_omega.diagonal() << 2.0 * t.plunge_damping_ratio * wh * mp,
+  s.stiffness_omega.diagonal() << mp_heave * wh * wh, mp * r2 * wa * wa;
+  s.damping_omega.diagonal() << 2.0 * t.plunge_damping_ratio * wh * mp_heave,
       2.0 * t.pitch_damping_ratio * wa * mp * r2;
+  s.quadratic_stiffness << t.plunge_c2, t.pitch_c2_per_rad;
+  s.cubic_stiffness << t.plunge_c3, t.pitch_c3_per_rad2;
+  s.nonlinear_stiffness = t.nonlinear_stiffness();
   const Eigen::Vector2d H(1.0, 0.5 + t.elastic_axis_a_h);
   const Eigen::Vector2d T(0.0, 1.0);
   ShapeIntegrals& g = s.shapes;

@@ -45,6 +45,24 @@ struct StructuralModel {
   Eigen::Vector2d theta_reference = Eigen::Vector2d::Zero();  ///< Theta at the reference station
   double elastic_axis_a_h = 0.0;  ///< to recover the elastic-axis plunge from h_qc
   Eigen::Vector2d natural_frequencies_rad_s = Eigen::Vector2d::Zero();  ///< uncoupled
+  /// Polynomial restoring force (typical section only; zero for the cantilever): the modal
+  /// stiffness force is K(U) q + diag(K(U)) (quadratic .* q.^2 + cubic .* q.^3), i.e.
+  /// K_ii (q_i + c2_i q_i^2 + c3_i q_i^3) per mode, with q1 = h / b and q2 = theta.
+  Eigen::Vector2d quadratic_stiffness = Eigen::Vector2d::Zero();  ///< (c2_h, c2_a)
+  Eigen::Vector2d cubic_stiffness = Eigen::Vector2d::Zero();      ///< (c3_h, c3_a)
+  bool nonlinear_stiffness = false;  ///< any of them nonzero
+
+  /// The generalised restoring force beyond the linear one, K_omega-scaled: the nonlinear part
+  /// f_nl(q) = diag(K_omega) (c2 .* q.^2 + c3 .* q.^3) (times (b/U)^2 for K(U)), and its
+  /// Jacobian diag(K_omega) diag(2 c2 .* q + 3 c3 .* q.^2).
+  [[nodiscard]] Eigen::Vector2d nonlinear_restoring_omega(const Eigen::Vector2d& q) const {
+    return stiffness_omega.diagonal().cwiseProduct(
+        q.cwiseProduct(q).cwiseProduct(quadratic_stiffness + cubic_stiffness.cwiseProduct(q)));
+  }
+  [[nodiscard]] Eigen::Vector2d nonlinear_restoring_slope_omega(const Eigen::Vector2d& q) const {
+    return stiffness_omega.diagonal().cwiseProduct(
+        q.cwiseProduct(2.0 * quadratic_stiffness + 3.0 * cubic_stiffness.cwiseProduct(q)));
+  }
 };
 
 /// Builds the modal model of a definition that passes ModelDefinition::Validate (positive
