@@ -190,6 +190,10 @@ int run_hb(const HbArguments& a) {
   const Case c = a.input.load();
   require_break_point_polar(c, "the report's HB needs the break-point polar (aero.polar.kind = \"break_point\"), "
                                  "its describing functions are in closed form for it");
+  if (c.model.nonlinear_structure()) {
+    throw UsageError(fmt::format("{}: the structure has a polynomial spring, which the report's HB-1 does not "
+                                 "model: use sweep --method hb or crosscheck (HB-N)", c.source_path));
+  }
   check_outputs({{"CASE", a.input.path}}, {a.out.named()});
 
   const ReportHarmonicBalance hb(c.model, c.simulation.alpha_limit_rad);

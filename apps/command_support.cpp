@@ -267,7 +267,8 @@ void check_harmonics(int harmonics) {
 
 void require_break_point_polar(const Case& c, std::string_view needs) {
   if (c.model.aero.polar.kind != PolarDefinition::Kind::kBreakPoint) {
-    throw UsageError(fmt::format("{}: the polar is a table: {}", c.source_path, needs));
+    throw UsageError(fmt::format("{}: the polar is {}: {}", c.source_path,
+                                 c.model.aero.polar.kind == PolarDefinition::Kind::kTable ? "a table" : "linear", needs));
   }
 }
 

@@ -155,7 +155,7 @@ inline constexpr int kMinHarmonics = 1, kMaxHarmonics = 64;
 /// Throws UsageError "--harmonics N: ..." unless kMinHarmonics <= N <= kMaxHarmonics.
 void check_harmonics(int harmonics);
 
-/// Throws UsageError "<case>: the polar is a table: <needs>" unless the case has the
+/// Throws UsageError "<case>: the polar is a table (or linear): <needs>" unless the case has the
 /// break-point polar, which the report's closed forms are for.
 void require_break_point_polar(const Case& c, std::string_view needs);
 

@@ -137,9 +137,8 @@ CrosscheckMessages crosscheck_messages(const CrosscheckResult& r, bool break_poi
   if (!r.hb_report.available) {
     m.hb_report = break_point_polar
                       ? fmt::format("{}: {}", to_string(r.hb1.termination), r.hb1.message)
-                      : std::string("not applicable: the polar is a table; the report's HB-1 "
-                                    "needs the break-point polar (aero.polar.kind = "
-                                    "\"break_point\")");
+                      : std::string("not applicable: the report's HB-1 needs the break-point polar "
+                                    "(aero.polar.kind = \"break_point\") and no polynomial spring");
   }
   return m;
 }
@@ -221,7 +220,8 @@ int run_crosscheck_command(const CrosscheckArguments& a) {
   if (result.termination == CrosscheckTermination::kInvalidOptions) throw UsageError(result.message);
   if (!result.usable()) throw SolverFailure(result.message);
   const CrosscheckMessages messages =
-      crosscheck_messages(result, c.model.aero.polar.kind == PolarDefinition::Kind::kBreakPoint);
+      crosscheck_messages(result, c.model.aero.polar.kind == PolarDefinition::Kind::kBreakPoint &&
+                                      !c.model.nonlinear_structure());
   a.out.write([&](std::ostream& os) { write_crosscheck_csv(os, result); });
   if (a.json) {
     print_json(crosscheck_json(result, messages));

@@ -196,6 +196,11 @@ struct ModelDefinition {
   /// The nondimensional typical section the solvers use: structure.section, or the SI form
   /// resolved (resolve_typical_section) when structure.section_si is set.
   [[nodiscard]] TypicalSection typical_section() const;
+  /// A typical section with a polynomial spring (TypicalSection::nonlinear_stiffness): the
+  /// report's HB-1, whose describing functions know only the stall, does not apply.
+  [[nodiscard]] bool nonlinear_structure() const {
+    return structure.kind == StructureKind::kTypicalSection && typical_section().nonlinear_stiffness();
+  }
   /// Torsion (pitch) frequency, the reference for U / (b omega_alpha).
   [[nodiscard]] double torsion_frequency_rad_s() const {
     return structure.kind == StructureKind::kCantilever

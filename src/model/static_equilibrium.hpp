@@ -7,7 +7,9 @@
 ///     (K(U) - A_s) q = g theta_R - h_L dCL(alpha_ref) - h_M dCM(alpha_ref),
 /// alpha_ref = theta_R + Theta_ref . q. Since dCz is piecewise linear in the scalar alpha_ref,
 /// the problem reduces to one piecewise-linear equation in alpha_ref, solved exactly branch by
-/// branch, starting from the rigid incidence and moving the way the twist pushes.
+/// branch, starting from the rigid incidence and moving the way the twist pushes. With a
+/// polynomial spring (StructuralModel::nonlinear_stiffness) that solution starts a damped Newton
+/// iteration on q with the term (b/U)^2 f_nl(q) added on the left (docs/model.md, section 6).
 
 #include <Eigen/Dense>
 #include <string>

@@ -150,7 +150,7 @@ CrosscheckResult run_crosscheck(const ModelDefinition& definition, double speed_
   }
 
   // The report's method, where it applies (break-point polar).
-  if (definition.aero.polar.kind == PolarDefinition::Kind::kBreakPoint) {
+  if (definition.aero.polar.kind == PolarDefinition::Kind::kBreakPoint && !definition.nonlinear_structure()) {
     const ReportHarmonicBalance report(definition);
     out.hb1 = report.solve_speed(speed_m_s, report.state_from_limit_cycle(out.td.cycle, speed_m_s), options.report);
     if (out.hb1.converged()) {
