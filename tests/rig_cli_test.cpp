@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
 
@@ -32,6 +35,21 @@ TEST_F(RigCliTest, TheReportsHb1RefusesAPolynomialSpring) {
                "0.03"},
               2, "polynomial spring");
   run_failing({"hb", shipped_case("bristol-rig-model-1.toml"), "--amplitude", "0.03"}, 2, "the polar is linear");
+}
+
+TEST_F(RigCliTest, HbnAndTheTimeDomainAgreeOnTheRigsCubicSpringCycle) {
+  // Model 1 at 17 m/s, between the fold and the Hopf point: the stable cycle of the
+  // quadratic + cubic pitch spring. Two methods on the same equations: the settled time-domain
+  // cycle (CVODE at the case's tolerances) and HB-8 started from it; the attached-flow cycle is
+  // smooth, so its harmonics decay geometrically and N = 8 leaves far less than the 1e-6 relative
+  // allowed here for the time domain's tolerance.
+  const nlohmann::json j = run_json({"crosscheck", shipped_case("bristol-rig-model-1.toml"), "--speed", "17", "--set",
+                                     "disturbance.q2=0.08"});
+  ASSERT_TRUE(j["td"]["available"].get<bool>());
+  ASSERT_TRUE(j["hb"]["available"].get<bool>());
+  const double f_td = j["td"]["frequency_hz"].get<double>(), f_hb = j["hb"]["frequency_hz"].get<double>();
+  EXPECT_NEAR(f_hb, f_td, 1e-6 * f_td);
+  EXPECT_TRUE(j["hb_report"].is_null());  // HB-1 does not model the spring: left out
 }
 
 }  // namespace

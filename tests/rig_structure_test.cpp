@@ -150,23 +150,27 @@ TEST(RigStructure, TheCaseReaderRefusesBothFormsTogether) {
 TEST(RigStructure, TheTimeDomainDuffingPeriodIsTheEnergyIntegrals) {
   // theta(0) = A at rest: amplitude A exactly. c3 A^2 = 0.4, far from the backbone's small
   // amplitudes; the period is measured between Poincare crossings located to the integrator's
-  // tolerance (1e-10 relative), so 1e-6 relative covers it with margin.
+  // tolerance (1e-10 relative), so 1e-6 relative covers it with margin. On every backend.
   const double c3 = 10.0, amplitude = 0.2;
   const ModelDefinition d = duffing_section(c3);
-  SimulationOptions o;
-  o.duration_s = 20.0;
-  o.start_from_equilibrium = false;
-  o.section_mode = 1;
-  o.cvode.tolerances.relative = 1e-10;
-  o.cvode.tolerances.absolute = 1e-12;
-  o.alpha_limit_rad = 1.0;
-  Disturbance dist;
-  dist.q << 0.0, amplitude;
-  const SimulationSummary s = simulate(d, 10.0, dist, o);
-  ASSERT_EQ(s.outcome, Outcome::kLimitCycle) << s.BriefReport();
-  const double period = duffing_period(10.0, c3, amplitude);
-  EXPECT_NEAR(s.cycle.period_s, period, 1e-6 * period);
-  EXPECT_NEAR(s.cycle.q2.half_range, amplitude, 1e-6);
+  for (const IntegratorKind kind : {IntegratorKind::kCvode, IntegratorKind::kDopri5, IntegratorKind::kFehlberg78}) {
+    SCOPED_TRACE(to_string(kind));
+    SimulationOptions o;
+    o.integrator = kind;
+    o.duration_s = 20.0;
+    o.start_from_equilibrium = false;
+    o.section_mode = 1;
+    o.cvode.tolerances.relative = 1e-10;
+    o.cvode.tolerances.absolute = 1e-12;
+    o.alpha_limit_rad = 1.0;
+    Disturbance dist;
+    dist.q << 0.0, amplitude;
+    const SimulationSummary s = simulate(d, 10.0, dist, o);
+    ASSERT_EQ(s.outcome, Outcome::kLimitCycle) << s.BriefReport();
+    const double period = duffing_period(10.0, c3, amplitude);
+    EXPECT_NEAR(s.cycle.period_s, period, 1e-6 * period);
+    EXPECT_NEAR(s.cycle.q2.half_range, amplitude, 1e-6);
+  }
 }
 
 TEST(RigStructure, HarmonicBalanceFollowsTheDuffingBackbone) {
