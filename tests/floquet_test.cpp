@@ -16,6 +16,7 @@
 #include "integrators/cvode_integrator.hpp"
 #include "simulation/time_simulation.hpp"
 #include "test_cases.hpp"
+#include "test_systems.hpp"
 
 namespace stallflutter {
 namespace {
@@ -118,44 +119,13 @@ TEST(Monodromy, OneDimensionalCrossingsGiveTheRatioOfTheFields) {
   }
 }
 
-// x'' + 2 zeta x' + x = F sign(x'): a negative Coulomb friction feeds the damped oscillator.
-// From a maximum X each half cycle is a damped free oscillation about -F (or +F) lasting
-// exactly pi / wd, so the symmetric cycle has X = F (1 + E) / (1 - E), E = exp(-zeta pi / wd),
-// period T = 2 pi / wd, and multipliers 1 and E^2 (the half-cycle map X -> (X + F) E + F).
-// The field jumps by 2F at both switchings: without the saltation matrices the monodromy would
-// have determinant exp(-2 zeta T) = E^4 and no multiplier 1.
-class RelayOscillator final : public PiecewiseOdeSystem {
- public:
-  RelayOscillator(double zeta, double force) : zeta_(zeta), force_(force) {}
-  [[nodiscard]] std::size_t state_size() const override { return 2; }
-  bool rhs(double, std::span<const double> y, std::span<double> ydot) override {
-    ydot[0] = y[1];
-    ydot[1] = -2.0 * zeta_ * y[1] - y[0] + (rising_ ? force_ : -force_);
-    return true;
-  }
-  [[nodiscard]] std::size_t event_count() const override { return 1; }
-  void events(double, std::span<const double> y, std::span<double> g) override { g[0] = y[1]; }
-  double switching_gradient(double, std::span<const double>, std::size_t, std::span<double> gradient) override {
-    gradient[0] = 0.0;
-    gradient[1] = 1.0;
-    return 0.0;
-  }
-  void cross(std::size_t, int direction, double, std::span<const double>) override { rising_ = direction > 0; }
-  bool rising_ = false;
-
- private:
-  double zeta_, force_;
-};
+using testing::RelayOscillator;
 
 TEST(Monodromy, RelayOscillatorCycleNeedsTheSaltationMatrices) {
   const double zeta = 0.08, force = 0.3;
-  const double wd = std::sqrt(1.0 - zeta * zeta), e = std::exp(-zeta * kPi / wd);
-  const double x_max = force * (1.0 + e) / (1.0 - e), period = 2.0 * kPi / wd;
-  // Start a quarter of the way down from the maximum, in the falling region: u = x + F.
-  const double s = 0.3 * kPi / wd, u0 = x_max + force;
-  const double u = u0 * std::exp(-zeta * s) * (std::cos(wd * s) + zeta / wd * std::sin(wd * s));
-  const double v = -u0 / wd * std::exp(-zeta * s) * std::sin(wd * s);
-  const std::vector<double> y0 = {u - force, v};
+  const testing::RelayCycle cycle = testing::relay_cycle(zeta, force);
+  const std::vector<double>& y0 = cycle.y0;
+  const double period = cycle.period, e2 = cycle.multiplier;
   RelayOscillator system(zeta, force);
   const Monodromy m = monodromy(system, y0, 0.0, period);
   ASSERT_TRUE(m.usable()) << m.message;
@@ -166,8 +136,8 @@ TEST(Monodromy, RelayOscillatorCycleNeedsTheSaltationMatrices) {
   const FloquetResult f = classify_multipliers(m.matrix, 1e-6);
   ASSERT_TRUE(f.usable());
   EXPECT_LT(std::abs(f.trivial - 1.0), 1e-8) << f.trivial;
-  EXPECT_NEAR(f.largest_nontrivial_modulus, e * e, 1e-8);
-  EXPECT_NEAR(m.matrix.determinant(), e * e, 1e-8);
+  EXPECT_NEAR(f.largest_nontrivial_modulus, e2, 1e-8);
+  EXPECT_NEAR(m.matrix.determinant(), e2, 1e-8);
   EXPECT_TRUE(f.stable);
 }
 
@@ -268,6 +238,7 @@ TEST(Floquet, SettledCycleAtTwelveMetresPerSecondIsStable) {
   EXPECT_EQ(samples.region_at_tau0, system.deviation().region(system.alpha_reference(samples.tau0, samples.state_at_tau0)));
   FloquetOptions options;
   options.start_tau = samples.tau0;
+  options.method = FloquetMethod::kFullMonodromy;  // all eleven multipliers
   const FloquetResult f = floquet_multipliers(system, samples.state_at_tau0, samples.period_tau, options);
   SCOPED_TRACE(f.BriefReport());
   ASSERT_TRUE(f.usable()) << f.message;
@@ -292,7 +263,9 @@ TEST(Floquet, SettledCycleAtTwelveMetresPerSecondIsStable) {
   ASSERT_NEAR(leading.imag(), 0.0, 1e-12);
   EXPECT_NEAR(peak_convergence_ratio(d, 12.0, samples.state_at_tau0), leading.real(), 3e-4);
   // The convenience overload from the LimitCycle gives the same.
-  const FloquetResult g = floquet_multipliers(d, 12.0, s.cycle);
+  FloquetOptions full;
+  full.method = FloquetMethod::kFullMonodromy;
+  const FloquetResult g = floquet_multipliers(d, 12.0, s.cycle, full);
   ASSERT_TRUE(g.usable());
   EXPECT_NEAR(std::abs(g.multipliers[1] - f.multipliers[1]), 0.0, 1e-12);
 }

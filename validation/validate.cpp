@@ -387,8 +387,10 @@ void floquet_section(Report& r, const fs::path& root, std::vector<BranchPoint>& 
   r.line("| U (m/s) | trivial multiplier - 1 | largest other multiplier (modulus, angle deg) | stable | |");
   r.line("| --- | --- | --- | --- | --- |");
   const Case c = load(root, "stall-flutter-lco");
+  FloquetOptions full;  // all multipliers, the reference; the Krylov default is compared below
+  full.method = FloquetMethod::kFullMonodromy;
   for (BranchPoint& p : branch) {
-    p.floquet = floquet_multipliers(c.model, p.speed, p.td.cycle);
+    p.floquet = floquet_multipliers(c.model, p.speed, p.td.cycle, full);
     if (!p.floquet.usable()) {
       r.line(fmt::format("| {} | {} | | | **FAIL** |", p.speed, p.floquet.message));
       r.check("floquet", 1, 0);
@@ -403,6 +405,28 @@ void floquet_section(Report& r, const fs::path& root, std::vector<BranchPoint>& 
     r.line(fmt::format("| {} | {:.1e} | {:.6f}, {:.1f} | {} | {} |", p.speed, std::abs(p.floquet.trivial - 1.0),
                        std::abs(largest), std::arg(largest) * kDegPerRad, p.floquet.stable ? "yes" : "no", v));
   }
+  // The default, dominant multipliers by Krylov, against the full monodromy.
+  r.line();
+  r.line("Krylov vs full: the dominant multipliers by Arnoldi on the monodromy operator (the default of");
+  r.line("`floquet_multipliers`), against the full monodromy above. Checks: the largest nontrivial |mu| to 1e-8,");
+  r.line("the same verdict.");
+  r.line();
+  r.line("| U (m/s) | largest nontrivial abs(mu), Krylov | difference to full | products | f evaluations, Krylov / full | |");
+  r.line("| --- | --- | --- | --- | --- | --- |");
+  for (const BranchPoint& p : branch) {
+    if (!p.floquet.usable()) continue;
+    const FloquetResult k = floquet_multipliers(c.model, p.speed, p.td.cycle);
+    if (!k.usable()) {
+      r.line(fmt::format("| {} | {} | | | | **FAIL** |", p.speed, k.message));
+      r.check("krylov", 1, 0);
+      continue;
+    }
+    const double difference = k.largest_nontrivial_modulus - p.floquet.largest_nontrivial_modulus;
+    const std::string v = r.check(fmt::format("Krylov vs full at {} m/s", p.speed), difference, 1e-8) + ", " +
+                          r.check(fmt::format("Krylov verdict at {} m/s", p.speed), k.stable == p.floquet.stable ? 0.0 : 1.0, 0.0);
+    r.line(fmt::format("| {} | {:.8f} | {:.1e} | {} | {:.2f} | {} |", p.speed, k.largest_nontrivial_modulus, difference,
+                       k.products, static_cast<double>(k.rhs_evaluations) / static_cast<double>(p.floquet.rhs_evaluations), v));
+  }
   // Near the top of the branch: continue the periodic orbit past where the time domain stops settling.
   r.line();
   r.line("Towards the top of the branch (the time domain diverges at 17 m/s), the orbit continued by shooting");
@@ -416,6 +440,8 @@ void floquet_section(Report& r, const fs::path& root, std::vector<BranchPoint>& 
     double period = last.td.cycle.samples.period_tau;
     double last_stable = last.speed, first_unstable = NAN;
     std::complex<double> crossing_pair = 0;
+    double worst_krylov = 0.0;
+    int verdicts_differ = 0, krylov_orbits = 0;
     for (double u = last.speed + 0.05; u <= 17.001; u += 0.05) {
       AeroelasticSystem system(c.model, u);
       const PeriodicOrbit orbit = find_periodic_orbit(system, y, period);
@@ -425,6 +451,20 @@ void floquet_section(Report& r, const fs::path& root, std::vector<BranchPoint>& 
       }
       y = orbit.state;
       period = orbit.period_tau;
+      {
+        // Against a full monodromy at rtol 1e-12: the shooting's own (1e-10) is within 8e-9 of it
+        // here, so that the two 1e-10-class errors could add up past 1e-8.
+        FloquetOptions fine = full;
+        fine.tolerances = {1e-12, 1e-14};
+        const FloquetResult reference = floquet_multipliers(system, orbit.state, orbit.period_tau, fine);
+        const FloquetResult k = floquet_multipliers(system, orbit.state, orbit.period_tau);
+        worst_krylov = std::max(worst_krylov, k.usable() && reference.usable()
+                                                  ? std::abs(k.largest_nontrivial_modulus -
+                                                             reference.largest_nontrivial_modulus)
+                                                  : 1.0);
+        verdicts_differ += !k.usable() || k.stable != orbit.floquet.stable ? 1 : 0;
+        ++krylov_orbits;
+      }
       std::string mus;
       std::complex<double> leading = 0;
       int shown = 0;
@@ -458,6 +498,13 @@ void floquet_section(Report& r, const fs::path& root, std::vector<BranchPoint>& 
       r.line("Last column: from the static equilibrium with the case's disturbance the time domain diverges");
       r.line("(alpha reaches 45 deg) already just below the loss of stability, where the cycle is stable but so");
       r.line("weakly damped (|mu| > 0.94) that the transient leaves its basin; past it no cycle can be settled into.");
+    }
+    if (krylov_orbits > 0) {
+      r.line();
+      r.line(fmt::format("Krylov vs full on these {} orbits: largest difference in the largest nontrivial |mu| to the full "
+                         "monodromy at rtol 1e-12 {:.1e} ({}), verdicts that differ from the table's: {} ({}).",
+                         krylov_orbits, worst_krylov, r.check("Krylov vs full on the shooting orbits", worst_krylov, 1e-8),
+                         verdicts_differ, r.check("Krylov verdicts on the shooting orbits", verdicts_differ, 0.0)));
     }
   }
   r.line();

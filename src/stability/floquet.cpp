@@ -5,69 +5,15 @@
 #include <fmt/format.h>
 #include <limits>
 
-#include "integrators/cvode_integrator.hpp"
-#include "integrators/event_driven_integration.hpp"
 #include "numerics/damped_newton.hpp"
 #include "numerics/ode_system.hpp"
 #include "numerics/option_checks.hpp"
 #include "simulation/limit_cycle.hpp"
+#include "stability/variational_block.hpp"
 
 namespace stallflutter {
 
 namespace {
-
-// y and Phi (column-major, n x n) as one OdeSystem; the events are the switching functions.
-class VariationalSystem final : public OdeSystem {
- public:
-  VariationalSystem(PiecewiseOdeSystem& base, double jacobian_step)
-      : base_(base),
-        n_(base.state_size()),
-        step_(jacobian_step),
-        z_(n_),
-        fp_(n_),
-        fm_(n_),
-        jacobian_(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(n_)) {}
-
-  [[nodiscard]] std::size_t state_size() const override { return n_ + n_ * n_; }
-  [[nodiscard]] std::size_t event_count() const override { return base_.event_count(); }
-  void events(double t, std::span<const double> y, std::span<double> g) override {
-    base_.events(t, y.first(n_), g);
-  }
-
-  bool rhs(double t, std::span<const double> y, std::span<double> ydot) override {
-    const std::span<const double> x = y.first(n_);
-    if (!base_.rhs(t, x, ydot.first(n_))) return false;
-    // Central-difference Jacobian of the region-fixed field.
-    std::copy(x.begin(), x.end(), z_.begin());
-    for (std::size_t i = 0; i < n_; ++i) {
-      const double h = step_ * (1.0 + std::abs(x[i]));
-      z_[i] = x[i] + h;
-      if (!base_.rhs(t, z_, fp_)) return false;
-      z_[i] = x[i] - h;
-      if (!base_.rhs(t, z_, fm_)) return false;
-      z_[i] = x[i];
-      const double inverse = 1.0 / (2.0 * h);
-      for (std::size_t r = 0; r < n_; ++r) {
-        jacobian_(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(i)) = (fp_[r] - fm_[r]) * inverse;
-      }
-    }
-    const auto n = static_cast<Eigen::Index>(n_);
-    const Eigen::Map<const Eigen::MatrixXd> phi(y.data() + n_, n, n);
-    Eigen::Map<Eigen::MatrixXd> phi_dot(ydot.data() + n_, n, n);
-    phi_dot.noalias() = jacobian_ * phi;
-    for (std::size_t i = n_; i < ydot.size(); ++i) {
-      if (!std::isfinite(ydot[i])) return false;
-    }
-    return true;
-  }
-
- private:
-  PiecewiseOdeSystem& base_;
-  std::size_t n_;
-  double step_;
-  std::vector<double> z_, fp_, fm_;
-  Eigen::MatrixXd jacobian_;
-};
 
 // The aeroelastic system with its node events as the switching surfaces.
 class AeroelasticSwitching final : public PiecewiseOdeSystem {
@@ -131,96 +77,26 @@ Monodromy monodromy(PiecewiseOdeSystem& system, std::span<const double> y0, doub
                                  t0, duration);
     return result;
   }
+  variational::BlockSettings settings;
+  settings.tolerances = options.tolerances;
+  settings.jacobian_step = options.jacobian_step;
+  settings.max_internal_steps = options.max_internal_steps;
+  settings.max_crossings = options.max_crossings;
   const auto ni = static_cast<Eigen::Index>(n);
-  VariationalSystem augmented(system, options.jacobian_step);
-  std::vector<double> z(n + n * n, 0.0);
-  std::copy(y0.begin(), y0.end(), z.begin());
-  Eigen::Map<Eigen::MatrixXd>(z.data() + n, ni, ni).setIdentity();
-
-  CvodeOptions cvode;
-  cvode.tolerances = options.tolerances;
-  cvode.max_internal_steps = options.max_internal_steps;
-  CvodeIntegrator integrator(augmented, cvode);
-
-  // At every crossing: the saltation S = I + (f+ - f-) grad^T / (grad . f- + dg/dt), applied
-  // as Phi += (f+ - f-) (grad^T Phi) / d, the region switched, and a restart from the jumped Phi.
-  std::vector<double> f_minus(n), f_plus(n), gradient(n);
-  std::string failure;  // the reason when the reaction stops the run
-  MonodromyTermination failed_as = MonodromyTermination::kCrossingFailed;
-  struct Saltation {
-    PiecewiseOdeSystem& system;
-    std::size_t n;
-    std::vector<double>& f_minus;
-    std::vector<double>& f_plus;
-    std::vector<double>& gradient;
-    Monodromy& result;
-    std::string& failure;
-    MonodromyTermination& failed_as;
-    int max_crossings;
-
-    StepAction on_step(const StepView& step, std::vector<double>& z) {
-      if (step.status != StepStatus::kEventFound) return StepAction::kContinue;
-      const double t = step.t;
-      const auto ni = static_cast<Eigen::Index>(n);
-      z.assign(step.y.begin(), step.y.end());
-      const std::span<const double> y(z.data(), n);
-      Eigen::Map<Eigen::MatrixXd> phi(z.data() + n, ni, ni);
-      for (std::size_t k = 0; k < step.events.size(); ++k) {
-        if (step.events[k] == 0) continue;
-        if (!system.rhs(t, y, f_minus)) return fail(fmt::format("monodromy: f rejected the state at t = {}", t), MonodromyTermination::kCrossingFailed);
-        const double g_t = system.switching_gradient(t, y, k, gradient);
-        system.cross(k, step.events[k], t, y);
-        if (!system.rhs(t, y, f_plus)) return fail(fmt::format("monodromy: f rejected the state at t = {}", t), MonodromyTermination::kCrossingFailed);
-        const Eigen::Map<const Eigen::VectorXd> fm(f_minus.data(), ni), fp(f_plus.data(), ni);
-        const Eigen::Map<const Eigen::VectorXd> grad(gradient.data(), ni);
-        const double normal_speed = grad.dot(fm) + g_t;
-        const Eigen::VectorXd jump = fp - fm;
-        if (jump.squaredNorm() > 0.0) {
-          if (!(std::abs(normal_speed) > 0.0) || !std::isfinite(normal_speed)) {
-            return fail(fmt::format("monodromy: a grazing crossing of switching surface {} at t = {} "
-                                    "(zero normal speed): no saltation matrix",
-                                    k, t),
-                        MonodromyTermination::kCrossingFailed);
-          }
-          const Eigen::RowVectorXd row = grad.transpose() * phi;
-          phi += jump * row / normal_speed;
-        }
-        ++result.crossings;
-      }
-      if (result.crossings > max_crossings) {
-        return fail(fmt::format("monodromy: more than {} crossings", max_crossings), MonodromyTermination::kCrossingLimit);
-      }
-      return StepAction::kRestart;
-    }
-    StepAction fail(std::string why, MonodromyTermination as) {
-      failure = std::move(why);
-      failed_as = as;
-      return StepAction::kStop;
-    }
-  } saltation{system, n, f_minus, f_plus, gradient, result, failure, failed_as, options.max_crossings};
-  const IntegrationRun run = integrate_with_events(integrator, t0, z, t0 + duration, saltation);
-
-  const CvodeStatistics& st = integrator.statistics();
-  result.steps = st.steps;
-  result.rhs_evaluations = st.rhs_evaluations;
-  result.termination = MonodromyTermination::kIntegrationFailed;
-  switch (run.termination) {
-    case IntegrationTermination::kReachedEnd: break;
-    case IntegrationTermination::kStopped: result.termination = failed_as; result.message = failure; return result;
-    case IntegrationTermination::kStartFailed: result.message = "monodromy: CVODE could not start: " + run.message; return result;
-    case IntegrationTermination::kRestartFailed: result.message = "monodromy: CVODE restart failed: " + integrator.message(); return result;
-    default: result.message = "monodromy: " + run.message; return result;
-  }
-  const std::span<const double> zf = integrator.y();
-  result.final_state.assign(zf.begin(), zf.begin() + static_cast<std::ptrdiff_t>(n));
-  result.matrix = Eigen::Map<const Eigen::MatrixXd>(zf.data() + n, ni, ni);
-  if (!result.matrix.allFinite()) {
-    result.termination = MonodromyTermination::kNonFiniteMatrix;
+  variational::BlockFlow flow = variational::integrate_block(system, y0, Eigen::MatrixXd::Identity(ni, ni), t0,
+                                                             duration, settings, "monodromy");
+  result.termination = flow.termination;
+  result.message = std::move(flow.message);
+  result.crossings = flow.crossings;
+  result.steps = flow.steps;
+  result.rhs_evaluations = flow.rhs_evaluations;
+  result.system_rhs_evaluations = flow.system_rhs_evaluations;
+  if (flow.final_state.empty()) return result;
+  result.final_state = std::move(flow.final_state);
+  result.matrix = std::move(flow.block);
+  if (result.termination == MonodromyTermination::kNonFiniteMatrix) {
     result.message = "monodromy: the monodromy matrix is not finite";
-    return result;
   }
-  result.termination = MonodromyTermination::kComputed;
-  result.message = fmt::format("monodromy: integrated over {:.10g} with {} crossings", duration, result.crossings);
   return result;
 }
 
@@ -246,10 +122,19 @@ const char* to_string(FloquetTermination t) {
     case FloquetTermination::kComputed: return "computed";
     case FloquetTermination::kIntegrationFailed: return "integration_failed";
     case FloquetTermination::kEigenvalueFailure: return "eigenvalue_failure";
+    case FloquetTermination::kNotConverged: return "not_converged";
     case FloquetTermination::kInvalidInput: return "invalid_input";
     case FloquetTermination::kInvalidOptions: return "invalid_options";
   }
   return "invalid_input";
+}
+
+const char* to_string(FloquetMethod method) {
+  switch (method) {
+    case FloquetMethod::kKrylov: return "krylov";
+    case FloquetMethod::kFullMonodromy: return "full_monodromy";
+  }
+  return "krylov";
 }
 
 const char* to_string(PeriodicOrbitTermination t) {
@@ -306,6 +191,11 @@ bool FloquetOptions::IsValid(std::string* why) const {
   if (!std::isfinite(start_tau)) {
     return refuse(why, fmt::format("FloquetOptions::start_tau = {} must be finite", start_tau));
   }
+  if (method != FloquetMethod::kKrylov && method != FloquetMethod::kFullMonodromy) {
+    return refuse(why, fmt::format("FloquetOptions::method = {} must be kKrylov or kFullMonodromy",
+                                   static_cast<int>(method)));
+  }
+  if (method == FloquetMethod::kKrylov && !krylov.IsValid(why)) return false;
   return true;
 }
 
@@ -364,6 +254,65 @@ FloquetResult classify_multipliers(const Eigen::MatrixXd& monodromy_matrix, doub
 
 namespace {
 
+DominantMultipliersOptions krylov_options(const FloquetOptions& options) {
+  DominantMultipliersOptions k = options.krylov;
+  k.autonomous = true;
+  return k;
+}
+
+// max_i |y_i(T) - y0_i| / max(1, max_i |y0_i|)
+double closure(std::span<const double> y0, std::span<const double> y_end) {
+  double difference = 0.0, scale = 1.0;
+  for (std::size_t i = 0; i < y0.size(); ++i) {
+    difference = std::max(difference, std::abs(y_end[i] - y0[i]));
+    scale = std::max(scale, std::abs(y0[i]));
+  }
+  return difference / scale;
+}
+
+// The Krylov path of floquet_multipliers: the region is set from y0 before every integration.
+FloquetResult krylov_multipliers(AeroelasticSystem& system, const std::vector<double>& y0, double period_tau,
+                                 const FloquetOptions& options) {
+  const DominantMultipliersOptions k = krylov_options(options);
+  auto reset = [&] { system.set_region(system.deviation().region(system.alpha_reference(options.start_tau, y0))); };
+  reset();
+  AeroelasticSwitching switching(system);
+  const DominantMultipliers d = dominant_multipliers(switching, y0, options.start_tau, period_tau, k, reset);
+  FloquetResult r;
+  r.method = FloquetMethod::kKrylov;
+  r.kink_crossings = d.crossings;
+  r.products = d.products;
+  r.rhs_evaluations = d.rhs_evaluations;
+  switch (d.termination) {
+    case DominantMultipliersTermination::kConverged: r.termination = FloquetTermination::kComputed; break;
+    case DominantMultipliersTermination::kNotConverged: r.termination = FloquetTermination::kNotConverged; break;
+    case DominantMultipliersTermination::kIntegrationFailed: r.termination = FloquetTermination::kIntegrationFailed; break;
+    case DominantMultipliersTermination::kEigenvalueFailure: r.termination = FloquetTermination::kEigenvalueFailure; break;
+    case DominantMultipliersTermination::kInvalidInput: r.termination = FloquetTermination::kInvalidInput; break;
+    case DominantMultipliersTermination::kInvalidOptions: r.termination = FloquetTermination::kInvalidOptions; break;
+  }
+  if (!d.final_state.empty()) r.closure_error = closure(y0, d.final_state);
+  if (!d.converged()) {
+    r.message = d.message;
+    return r;
+  }
+  r.trivial = d.trivial;
+  r.multipliers.assign(d.multipliers.begin(), d.multipliers.begin() + d.wanted);
+  r.largest_nontrivial_modulus = std::abs(d.multipliers.front());
+  r.multipliers.push_back(d.trivial);
+  std::stable_sort(r.multipliers.begin(), r.multipliers.end(),
+                   [](const std::complex<double>& a, const std::complex<double>& b) {
+                     const double ma = std::abs(a), mb = std::abs(b);
+                     return ma != mb ? ma > mb : a.imag() > b.imag();
+                   });
+  r.stable = r.largest_nontrivial_modulus < 1.0 - options.stability_tolerance;
+  r.message = fmt::format("{} dominant multipliers over one period of {:.10g} (tau) by Krylov ({} products), {} kink "
+                          "crossings; trivial multiplier {:.3e} from 1; largest nontrivial |mu| = {:.8g}: {}",
+                          d.wanted, period_tau, d.products, r.kink_crossings, std::abs(r.trivial - 1.0),
+                          r.largest_nontrivial_modulus, r.stable ? "stable" : "not stable");
+  return r;
+}
+
 MonodromyOptions monodromy_options(const FloquetOptions& options) {
   MonodromyOptions m;
   m.tolerances = options.tolerances;
@@ -386,6 +335,7 @@ FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double>
                                   system.state_size());
     return refusal;
   }
+  if (options.method == FloquetMethod::kKrylov) return krylov_multipliers(system, y0, period_tau, options);
   system.set_region(system.deviation().region(system.alpha_reference(options.start_tau, y0)));
   AeroelasticSwitching switching(system);
   const Monodromy monodromy_result = monodromy(switching, y0, options.start_tau, period_tau, monodromy_options(options));
@@ -398,12 +348,9 @@ FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double>
   }
   FloquetResult r = classify_multipliers(monodromy_result.matrix, options.stability_tolerance);
   r.kink_crossings = monodromy_result.crossings;
-  double difference = 0.0, scale = 1.0;
-  for (std::size_t i = 0; i < y0.size(); ++i) {
-    difference = std::max(difference, std::abs(monodromy_result.final_state[i] - y0[i]));
-    scale = std::max(scale, std::abs(y0[i]));
-  }
-  r.closure_error = difference / scale;
+  r.products = static_cast<int>(y0.size());
+  r.rhs_evaluations = monodromy_result.system_rhs_evaluations;
+  r.closure_error = closure(y0, monodromy_result.final_state);
   if (r.usable()) {
     r.message = fmt::format("{} multipliers over one period of {:.10g} (tau), {} kink crossings; trivial "
                             "multiplier {:.3e} from 1; largest nontrivial |mu| = {:.8g}: {}",

@@ -26,6 +26,7 @@
 #include "model/model_definition.hpp"
 #include "numerics/integration_tolerances.hpp"
 #include "numerics/piecewise_ode_system.hpp"
+#include "stability/floquet_krylov.hpp"
 
 namespace stallflutter {
 
@@ -61,6 +62,7 @@ struct Monodromy {
   int crossings = 0;                ///< switching-surface crossings (saltations applied)
   long steps = 0;
   long rhs_evaluations = 0;         ///< of the augmented system
+  long system_rhs_evaluations = 0;  ///< of the system's own f: 2n + 1 per augmented evaluation
 
   [[nodiscard]] bool usable() const { return termination == MonodromyTermination::kComputed; }
   [[nodiscard]] std::string BriefReport() const;  ///< one line: termination and message
@@ -74,12 +76,23 @@ struct Monodromy {
 Monodromy monodromy(PiecewiseOdeSystem& system, std::span<const double> y0, double t0,
                     double duration, const MonodromyOptions& options = {});
 
+/// How floquet_multipliers computes the multipliers.
+enum class FloquetMethod {
+  kKrylov,         ///< the dominant ones by Arnoldi on the monodromy operator (floquet_krylov.hpp)
+  kFullMonodromy,  ///< all of them, from the monodromy matrix (CVODE, n + n^2 states): the reference
+};
+/// "krylov", "full_monodromy".
+const char* to_string(FloquetMethod method);
+
 struct FloquetOptions {
-  IntegrationTolerances tolerances{1e-10, 1e-12};  ///< of the monodromy integration
+  FloquetMethod method = FloquetMethod::kKrylov;
+  IntegrationTolerances tolerances{1e-10, 1e-12};  ///< of the monodromy integration (kFullMonodromy)
   double stability_tolerance = 1e-6;  ///< stable: every nontrivial |mu| < 1 - stability_tolerance; in [0, 1)
-  double jacobian_step = 1e-7;        ///< as MonodromyOptions::jacobian_step
+  double jacobian_step = 1e-7;        ///< as MonodromyOptions::jacobian_step (kFullMonodromy)
   double start_tau = 0.0;             ///< tau of y0 (matters only with a gust; keep it over), finite
-  long max_internal_steps = 100000;   ///< as MonodromyOptions::max_internal_steps
+  long max_internal_steps = 100000;   ///< as MonodromyOptions::max_internal_steps (kFullMonodromy)
+  /// Everything of kKrylov, its integration included (autonomous is always true here).
+  DominantMultipliersOptions krylov;
 
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
@@ -88,6 +101,7 @@ enum class FloquetTermination {
   kComputed,           ///< the multipliers are there
   kIntegrationFailed,  ///< the monodromy integration stopped (message: why)
   kEigenvalueFailure,  ///< the eigenvalue iteration did not converge
+  kNotConverged,       ///< kKrylov: the Ritz residuals stayed above the tolerance (no verdict)
   kInvalidInput,       ///< a state of the wrong size, a non-square or non-finite matrix, no samples
   kInvalidOptions,     ///< FloquetOptions::IsValid refused them
 };
@@ -96,12 +110,17 @@ const char* to_string(FloquetTermination termination);
 struct FloquetResult {
   FloquetTermination termination = FloquetTermination::kInvalidInput;
   std::string message;  ///< one sentence: the verdict, or why there is none
-  std::vector<std::complex<double>> multipliers;  ///< sorted by decreasing modulus
+  /// Sorted by decreasing modulus: all n (kFullMonodromy), or the trivial one (its check q0 . M q0)
+  /// and the converged dominant ones (kKrylov).
+  std::vector<std::complex<double>> multipliers;
   std::complex<double> trivial;                   ///< the one nearest 1
   double largest_nontrivial_modulus = 0.0;
   bool stable = false;  ///< usable() and all nontrivial |mu| < 1 - stability_tolerance
   int kink_crossings = 0;
-  Eigen::MatrixXd monodromy;  ///< Phi(T)
+  Eigen::MatrixXd monodromy;  ///< Phi(T) (kFullMonodromy; empty with kKrylov)
+  FloquetMethod method = FloquetMethod::kFullMonodromy;
+  int products = 0;           ///< monodromy-vector products (kKrylov) or n (kFullMonodromy)
+  long rhs_evaluations = 0;   ///< of the system's f (the cost)
   /// max_i |y_i(T) - y0_i| / max(1, max_i |y0_i|): how well y0 and period_tau close the orbit.
   double closure_error = 0.0;
 

@@ -30,9 +30,10 @@ struct SweepOptions {
   /// any run after one that did not end on a usable state (failed, diverged, no equilibrium),
   /// starts from the disturbed static equilibrium like `simulate`.
   bool continue_from_previous = false;
-  /// The Floquet multipliers of every settled limit cycle (floquet_multipliers), computed on
-  /// the worker that ran it.
-  bool stability = false;
+  /// The Floquet multipliers of every settled limit cycle (floquet_multipliers, its default: the
+  /// dominant ones by Krylov, about as costly as settling the cycle), computed on the worker that
+  /// ran it.
+  bool stability = true;
   /// If > 0, each run's options.cvode.max_step (in tau) is set to this bound in seconds at its
   /// speed, max_step_s U / b (as simulation_options_at does for a case); else the options' own.
   double max_step_s = 0.0;
