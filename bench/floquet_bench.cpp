@@ -26,7 +26,7 @@ using namespace stallflutter;
 
 constexpr int kMasses = 50;
 
-testing::OscillatorChain make_chain() { return testing::OscillatorChain(kMasses, 1.0, 0.0, 0.5, 1.0, 0.3, 0.05); }
+testing::OscillatorChain make_chain() { return testing::OscillatorChain(kMasses, 1.0, 0.0, 2.0, 1.0, 0.3, 0.05); }
 
 // y alone over `duration` from (0, y0) with region switches; returns the f evaluations.
 long plain_integration(testing::OscillatorChain& chain, std::vector<double>& y, double duration) {

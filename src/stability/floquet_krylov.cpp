@@ -212,7 +212,8 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
     // Rayleigh-Ritz on span(V): H = V^T M V; for a Ritz pair (mu, s), |s| = 1, the residual is
     // |M x - mu x| = |W s - mu V s| with x = V s.
     const Eigen::MatrixXd h = basis.leftCols(d).transpose() * images.leftCols(d);
-    const Eigen::ComplexEigenSolver<Eigen::MatrixXd> eigen(h, true);
+    // The real solver: a real multiplier has an imaginary part of exactly 0 (as classify_multipliers gives it).
+    const Eigen::EigenSolver<Eigen::MatrixXd> eigen(h, true);
     if (eigen.info() != Eigen::Success) {
       return finish(DominantMultipliersTermination::kEigenvalueFailure,
                     "dominant_multipliers: the eigenvalue iteration of the projected monodromy did not converge");

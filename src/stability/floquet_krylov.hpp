@@ -1,28 +1,28 @@
 #pragma once
 /// @file
 /// The dominant Floquet multipliers of a periodic orbit of a piecewise-smooth ODE without the
-/// monodromy matrix: an Arnoldi iteration on the monodromy operator M = d y(t0 + T) / d y(t0),
+/// monodromy matrix: a Krylov (Arnoldi) iteration on the monodromy operator M = d y(t0 + T) / d y(t0),
 /// whose product with a direction v is one forward sensitivity integration over the period
 /// (2n unknowns: y and v, v' = J(y) v with J v a directional central difference of f, and the
 /// saltation v += (f+ - f-) (grad_g . v) / (grad_g . f- + dg/dt) at every kink crossing; the
 /// kernel is stability/variational_block.hpp, shared with the full monodromy of floquet.hpp).
 ///
-/// Deflation of the trivial multiplier: for an autonomous system M f0 = f0 (f0 = f(t0, y0), the
-/// phase direction). With q0 = f0 / |f0| and the orthogonal projector P = I - q0 q0^T, M is
-/// block triangular in (q0, q0-perp): M = [1, a^T; 0, B] with B = P M P on q0-perp, so
-/// eig(M) = {1} u eig(B). Arnoldi runs on B (start vector and every product projected onto
-/// q0-perp): the Ritz values of its Hessenberg matrix H_j approximate the nontrivial
-/// multipliers. The trivial one is still computed, as the check q0 . M q0 (its distance from 1
-/// measures the accuracy of the whole computation: tolerances, orbit closure, period), from a
-/// second direction in the first integration (a block of k directions costs 1 + 2k evaluations
-/// of f per step instead of 3k for k single products).
+/// The multipliers: Rayleigh-Ritz on an orthonormal basis V of a growing space, the phase
+/// direction q0 = f(t0, y0) / |f(t0, y0)| first (autonomous), then Arnoldi vectors (the image of
+/// the newest vector, orthogonalised twice against V). Every product W = M V is kept, so that
+/// the Ritz values are the eigenvalues of H = V^T W and for a Ritz pair (mu, x = V s), |s| = 1,
+/// the residual |M x - mu x| = |W s - mu V s| is computed, not estimated. The trivial multiplier
+/// is the Ritz value nearest 1 (as classify_multipliers picks it); q0 makes it converge at once.
+/// (Projecting q0 out, M = [1, a^T; 0, B] on (q0, q0-perp), is exact only on a closed orbit:
+/// on a settled cycle, closed to 1e-7, it moved the multipliers by 1e-7.) The first integration
+/// carries q0 and the start vector together: k directions in one integration cost 1 + 2k
+/// evaluations of f per step instead of 3k.
 ///
-/// Convergence: for a Ritz pair (mu, x = V_j s, |s| = 1) the residual is
-///     |B x - mu x| = h_{j+1,j} |s_j|,
-/// computed for free. The `count` largest-modulus Ritz values (with the conjugate of the last
-/// when it is complex) are converged when their residuals are <= residual_tolerance; the space
-/// grows by one product per step up to max_dimension; an invariant space (h_{j+1,j} ~ 0, in
-/// particular j = n - 1) is exact. Not converged is a termination, never a guess.
+/// Convergence: the `count` largest nontrivial Ritz values (with the conjugate of the last when
+/// it is complex) have residuals <= residual_tolerance, or V spans the whole space (then
+/// V^T M V is M in another basis). A system of at most one_pass_up_to states is done in one
+/// integration of all n directions (V = I). Not converged within max_dimension is a
+/// termination, never a guess.
 
 #include <complex>
 #include <functional>
@@ -38,7 +38,7 @@ namespace stallflutter {
 
 /// The integrator of the sensitivity integrations.
 enum class SensitivityBackend {
-  kAuto,        ///< Boost.Odeint fehlberg78 (the sweep's backend: large steps at tight tolerances)
+  kAuto,        ///< Boost.Odeint fehlberg78 (the sweep's backend: 1/3 of dopri5's evaluations at 1e-9)
   kCvode,       ///< SUNDIALS CVODE (Adams), as the full monodromy
   kDopri5,      ///< Boost.Odeint Dormand-Prince 5(4)
   kFehlberg78,  ///< Boost.Odeint Runge-Kutta-Fehlberg 7(8)
@@ -48,7 +48,7 @@ const char* to_string(SensitivityBackend backend);
 
 struct DominantMultipliersOptions {
   int count = 2;             ///< nontrivial multipliers wanted, the largest in modulus, >= 1
-  int max_dimension = 20;    ///< bound on the Krylov dimension (products after the first), >= count
+  int max_dimension = 20;    ///< bound on the basis vectors besides the phase direction, >= count
   /// |B x - mu x| of every wanted Ritz pair (x of unit norm) at convergence, in (0, 1): the
   /// multipliers are then within about this of exact ones (times their condition number).
   double residual_tolerance = 1e-9;
@@ -63,8 +63,9 @@ struct DominantMultipliersOptions {
   long max_internal_steps = 100000;   ///< between two crossings, >= 1
   int max_crossings = 100000;         ///< over one period, >= 0
   SensitivityBackend backend = SensitivityBackend::kAuto;
-  /// Deflate the phase direction f(t0, y0) (multiplier 1); false for a non-autonomous system or
-  /// an equilibrium, whose multipliers are all nontrivial.
+  /// An autonomous orbit: f(t0, y0) is the first basis vector and the Ritz value nearest 1 is the
+  /// trivial multiplier. false for a non-autonomous system or an equilibrium (f(y0) = 0), whose
+  /// multipliers are all nontrivial.
   bool autonomous = true;
 
   [[nodiscard]] bool IsValid(std::string* why) const;
