@@ -164,17 +164,22 @@ DampedNewtonSummary solve_damped_newton(const DampedNewtonOptions& options, cons
                     fmt::format("the system is not square: {} residuals, a {} x {} Jacobian, {} unknowns", f.size(),
                                 jacobian.rows(), jacobian.cols(), x.size()));
     }
-    // dz = -J^-1 F; systems of up to 8 unknowns (HB-1) are factored without heap allocation.
+    // dz = -J^-1 F; systems of up to 8 unknowns are factored without heap allocation, and those
+    // of HB-1's 6 with a fixed size, which Eigen unrolls (the dynamic small matrix made an HB-1
+    // solve 5 % slower, measured with callgrind and bench/harmonic_bench).
     const bool full = options.factorization == DampedNewtonOptions::Factorization::kFullPivLu;
     const bool small = jacobian.rows() <= kSmall;
     const Eigen::Index n = x.size();
     const double rc = options.min_rcond;
     using InPlace = Eigen::Ref<Eigen::MatrixXd>;
+    using Six = Eigen::Matrix<double, 6, 6>;
     const bool regular =
-        full ? (small ? newton_step(Eigen::FullPivLU<SmallMatrix>(SmallMatrix(jacobian)), n, f, rc, step, s.rcond)
-                      : newton_step(Eigen::FullPivLU<InPlace>(jacobian), n, f, rc, step, s.rcond))
-             : (small ? newton_step(Eigen::PartialPivLU<SmallMatrix>(SmallMatrix(jacobian)), n, f, rc, step, s.rcond)
-                      : newton_step(Eigen::PartialPivLU<InPlace>(jacobian), n, f, rc, step, s.rcond));
+        full ? (n == 6  ? newton_step(Eigen::FullPivLU<Six>(Six(jacobian)), n, f, rc, step, s.rcond)
+                : small ? newton_step(Eigen::FullPivLU<SmallMatrix>(SmallMatrix(jacobian)), n, f, rc, step, s.rcond)
+                        : newton_step(Eigen::FullPivLU<InPlace>(jacobian), n, f, rc, step, s.rcond))
+             : (n == 6  ? newton_step(Eigen::PartialPivLU<Six>(Six(jacobian)), n, f, rc, step, s.rcond)
+                : small ? newton_step(Eigen::PartialPivLU<SmallMatrix>(SmallMatrix(jacobian)), n, f, rc, step, s.rcond)
+                        : newton_step(Eigen::PartialPivLU<InPlace>(jacobian), n, f, rc, step, s.rcond));
     if (!regular) {
       return finish(Termination::kSingularJacobian,
                     fmt::format("the Jacobian is singular (reciprocal condition {:.2e}) at iteration {}", s.rcond, it));

@@ -15,6 +15,7 @@
 #include <memory>
 #include <numbers>
 #include <span>
+#include <type_traits>
 
 namespace stallflutter {
 
@@ -563,10 +564,12 @@ class SimulationRun {
   // "Decayed" is measured on the structural state's distance from the static equilibrium.
   // (Once per step: a plain root, not std::hypot, whose overflow guard costs more here.)
   [[nodiscard]] double deviation(std::span<const double> y) const {
+    // The two-mode system's count is known at compile time: the loop unrolls (once per step).
+    const std::size_t modes = std::is_same_v<System, AeroelasticSystem> ? 2 : modes_;
     double sum = 0.0;
-    for (std::size_t k = 0; k < modes_; ++k) {
+    for (std::size_t k = 0; k < modes; ++k) {
       const double d = y[k] - equilibrium_q_[k];
-      sum += d * d + y[modes_ + k] * y[modes_ + k];
+      sum += d * d + y[modes + k] * y[modes + k];
     }
     return std::sqrt(sum);
   }
