@@ -18,6 +18,7 @@
 #include "stability/floquet.hpp"
 #include "stability/floquet_krylov.hpp"
 #include "studies/speed_sweep.hpp"
+#include "settled_cycle.hpp"
 #include "test_cases.hpp"
 #include "test_systems.hpp"
 
@@ -151,15 +152,7 @@ TEST(DominantMultipliers, ForcedPiecewiseLinearChainAgreesWithTheFullMonodromy) 
 
 // --- The report's wing -----------------------------------------------------------------------
 
-SimulationSummary settle(const ModelDefinition& d, double speed) {
-  Disturbance disturbance;
-  disturbance.q << 0.02, 0.0;
-  SimulationOptions options;
-  options.record_history = false;
-  options.settle_tolerance = 1e-8;
-  options.duration_s = 150.0;
-  return simulate(d, speed, disturbance, options);
-}
+using testing::settle_tightly;
 
 TEST(Floquet, KrylovAgreesWithTheFullMonodromyOnTheSettledCyclesAndAcrossTheTorusBifurcation) {
   // The criterion: the largest nontrivial multiplier to 1e-8 in modulus, and the same
@@ -171,7 +164,7 @@ TEST(Floquet, KrylovAgreesWithTheFullMonodromyOnTheSettledCyclesAndAcrossTheToru
   std::vector<double> y;
   double period = 0.0;
   for (const double speed : {11.0, 12.0, 14.0, 16.0}) {
-    const SimulationSummary s = settle(d, speed);
+    const SimulationSummary s = settle_tightly(d, speed);
     ASSERT_EQ(s.outcome, Outcome::kLimitCycle) << s.FullReport();
     const FloquetResult krylov = floquet_multipliers(d, speed, s.cycle);
     const FloquetResult reference = floquet_multipliers(d, speed, s.cycle, full);

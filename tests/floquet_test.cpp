@@ -15,6 +15,7 @@
 #include "stability/floquet.hpp"
 #include "integrators/cvode_integrator.hpp"
 #include "simulation/time_simulation.hpp"
+#include "settled_cycle.hpp"
 #include "test_cases.hpp"
 #include "test_systems.hpp"
 
@@ -315,13 +316,7 @@ TEST(Floquet, TheBranchLosesStabilityThroughAComplexPairNearSixteenPointTwo) {
   // leaves the unit circle between 16.1 and 16.2 m/s (a Neimark-Sacker, or torus, bifurcation),
   // and the time domain diverges instead. The unstable cycle persists to 17 m/s.
   const ModelDefinition d = testing::stall_flutter_wing(8.0);
-  Disturbance disturbance;
-  disturbance.q << 0.02, 0.0;
-  SimulationOptions options;
-  options.record_history = false;
-  options.settle_tolerance = 1e-8;
-  options.duration_s = 150.0;
-  const SimulationSummary s = simulate(d, 16.0, disturbance, options);
+  const SimulationSummary s = testing::settle_tightly(d, 16.0);
   ASSERT_EQ(s.outcome, Outcome::kLimitCycle) << s.FullReport();
   const FloquetResult settled = floquet_multipliers(d, 16.0, s.cycle);
   SCOPED_TRACE(settled.BriefReport());

@@ -61,28 +61,11 @@ AeroelasticSystem::AeroelasticSystem(const ModelDefinition& d, double speed_m_s)
   acc_per_restoring_ = effective_mass_inverse_ * stiffness_.diagonal().asDiagonal();
 }
 
-void AeroelasticSystem::set_gust(const Gust& gust) {
-  gust_alpha_ = gust.peak_velocity_m_s / speed_;
-  gust_start_tau_ = gust.start_s / seconds_per_tau();
-  gust_length_tau_ = gust.duration_s / seconds_per_tau();
-}
+void AeroelasticSystem::set_gust(const Gust& gust) { gust_ = GustAngle::of(gust, speed_, seconds_per_tau()); }
 
-double AeroelasticSystem::uniform_alpha(double tau) const {
-  double a = root_angle_;
-  if (gust_length_tau_ > 0.0 && tau > gust_start_tau_ && tau < gust_start_tau_ + gust_length_tau_) {
-    const double phase = 2.0 * std::numbers::pi * (tau - gust_start_tau_) / gust_length_tau_;
-    a += 0.5 * gust_alpha_ * (1.0 - std::cos(phase));
-  }
-  return a;
-}
+double AeroelasticSystem::uniform_alpha(double tau) const { return root_angle_ + gust_.angle(tau); }
 
-double AeroelasticSystem::uniform_alpha_rate(double tau) const {
-  if (gust_length_tau_ > 0.0 && tau > gust_start_tau_ && tau < gust_start_tau_ + gust_length_tau_) {
-    const double omega = 2.0 * std::numbers::pi / gust_length_tau_;
-    return 0.5 * gust_alpha_ * omega * std::sin(omega * (tau - gust_start_tau_));
-  }
-  return 0.0;
-}
+double AeroelasticSystem::uniform_alpha_rate(double tau) const { return gust_.rate(tau); }
 
 // Inlined: as a call, with Derived passed through memory, it cost a quarter of rhs().
 [[gnu::always_inline]] inline void AeroelasticSystem::evaluate(double tau, std::span<const double> y,

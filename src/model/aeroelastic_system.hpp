@@ -24,20 +24,13 @@
 #include <vector>
 
 #include "numerics/ode_system.hpp"
+#include "model/gust.hpp"
 #include "model/lag_model.hpp"
 #include "model/model_definition.hpp"
 #include "model/static_deviation.hpp"
 #include "model/structural_model.hpp"
 
 namespace stallflutter {
-
-/// A 1-cos vertical gust, uniform over the wing (no penetration effect), positive upwards
-/// (it raises the angle of attack by w_g / U).
-struct Gust {
-  double peak_velocity_m_s = 0.0;
-  double start_s = 0.0;
-  double duration_s = 0.0;
-};
 
 /// Load and kinematics at the reference station.
 struct StationOutputs {
@@ -151,7 +144,7 @@ class AeroelasticSystem final : public OdeSystem {
   StaticDeviation::Segment segment_;  // of region_
   int section_mode_ = 0;
   double alpha_limit_ = 1.0, modal_limit_ = 1e3;
-  double gust_alpha_ = 0.0, gust_start_tau_ = 0.0, gust_length_tau_ = 0.0;
+  GustAngle gust_;
 
   Eigen::Matrix2d stiffness_, damping_, apparent_mass_, effective_mass_inverse_;
   Eigen::Matrix2d a_q_, a_v_;            // linear aero loads per q and per q'

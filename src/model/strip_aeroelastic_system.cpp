@@ -45,27 +45,11 @@ StripAeroelasticSystem::StripAeroelasticSystem(const StripStructure& structure, 
   segments_.assign(stations_, deviation_.segment(regions_.front()));
 }
 
-void StripAeroelasticSystem::set_gust(const Gust& gust) {
-  gust_alpha_ = gust.peak_velocity_m_s / speed_;
-  gust_start_tau_ = gust.start_s / seconds_per_tau();
-  gust_length_tau_ = gust.duration_s / seconds_per_tau();
-}
+void StripAeroelasticSystem::set_gust(const Gust& gust) { gust_ = GustAngle::of(gust, speed_, seconds_per_tau()); }
 
-double StripAeroelasticSystem::uniform_alpha(double tau) const {
-  double a = root_angle_;
-  if (gust_length_tau_ > 0.0 && tau > gust_start_tau_ && tau < gust_start_tau_ + gust_length_tau_) {
-    a += 0.5 * gust_alpha_ * (1.0 - std::cos(2.0 * std::numbers::pi * (tau - gust_start_tau_) / gust_length_tau_));
-  }
-  return a;
-}
+double StripAeroelasticSystem::uniform_alpha(double tau) const { return root_angle_ + gust_.angle(tau); }
 
-double StripAeroelasticSystem::uniform_alpha_rate(double tau) const {
-  if (gust_length_tau_ > 0.0 && tau > gust_start_tau_ && tau < gust_start_tau_ + gust_length_tau_) {
-    const double omega = 2.0 * std::numbers::pi / gust_length_tau_;
-    return 0.5 * gust_alpha_ * omega * std::sin(omega * (tau - gust_start_tau_));
-  }
-  return 0.0;
-}
+double StripAeroelasticSystem::uniform_alpha_rate(double tau) const { return gust_.rate(tau); }
 
 void StripAeroelasticSystem::station_alphas(double tau, std::span<const double> y, std::span<double> alpha) const {
   const auto n = static_cast<Eigen::Index>(n_);
@@ -199,45 +183,43 @@ std::vector<double> StripAeroelasticSystem::steady_state(const Eigen::VectorXd& 
   return y;
 }
 
-void StripAeroelasticSystem::station_outputs(double tau, std::span<const double> y,
-                                             std::span<StripStationOutputs> out) const {
-  evaluate(tau, y);
-  const int attached = deviation_.region(0.0);
-  for (std::size_t s = 0; s < stations_; ++s) {
-    const auto i = static_cast<Eigen::Index>(s);
-    double circulation = lag_.direct * (alpha_[i] + theta_rate_[i]);
-    for (std::size_t k = 0; k < lag_poles(); ++k) circulation += y[index_lag(s, k)];
-    StripStationOutputs& o = out[s];
-    o.alpha = alpha_[i];
-    o.alpha_rate = alpha_rate_[i];
-    o.cl2 = y[index_cl2(s)];
-    o.cm2 = y[index_cm2(s)];
-    o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc_[i] + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
-           o.cl2;
-    o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc_[i] + moment_.s3 * theta_rate_[i] +
-           moment_.a0 * circulation + o.cm2;
-    o.stalled = deviation_.region(o.alpha) != attached;
-  }
-}
-
-StationOutputs StripAeroelasticSystem::outputs(double tau, std::span<const double> y) const {
-  evaluate(tau, y);
-  const std::size_t s = monitor_;
+StripStationOutputs StripAeroelasticSystem::evaluated_station(std::size_t s, std::span<const double> y) const {
   const auto i = static_cast<Eigen::Index>(s);
   double circulation = lag_.direct * (alpha_[i] + theta_rate_[i]);
   for (std::size_t k = 0; k < lag_poles(); ++k) circulation += y[index_lag(s, k)];
-  StationOutputs o;
+  StripStationOutputs o;
   o.alpha = alpha_[i];
   o.alpha_rate = alpha_rate_[i];
-  const double theta = structure_.theta.row(i).dot(q_);
-  o.theta = root_angle_ + theta;
-  o.h_elastic_axis = structure_.h_qc.row(i).dot(q_) - (0.5 + structure_.elastic_axis_a_h[i]) * theta;
   o.cl2 = y[index_cl2(s)];
   o.cm2 = y[index_cm2(s)];
   o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc_[i] + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
          o.cl2;
   o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc_[i] + moment_.s3 * theta_rate_[i] +
          moment_.a0 * circulation + o.cm2;
+  o.stalled = deviation_.region(o.alpha) != deviation_.region(0.0);
+  return o;
+}
+
+void StripAeroelasticSystem::station_outputs(double tau, std::span<const double> y,
+                                             std::span<StripStationOutputs> out) const {
+  evaluate(tau, y);
+  for (std::size_t s = 0; s < stations_; ++s) out[s] = evaluated_station(s, y);
+}
+
+StationOutputs StripAeroelasticSystem::outputs(double tau, std::span<const double> y) const {
+  evaluate(tau, y);
+  const StripStationOutputs station = evaluated_station(monitor_, y);
+  const auto i = static_cast<Eigen::Index>(monitor_);
+  const double theta = structure_.theta.row(i).dot(q_);
+  StationOutputs o;
+  o.alpha = station.alpha;
+  o.alpha_rate = station.alpha_rate;
+  o.theta = root_angle_ + theta;
+  o.h_elastic_axis = structure_.h_qc.row(i).dot(q_) - (0.5 + structure_.elastic_axis_a_h[i]) * theta;
+  o.cl = station.cl;
+  o.cm = station.cm;
+  o.cl2 = station.cl2;
+  o.cm2 = station.cm2;
   return o;
 }
 
@@ -253,7 +235,7 @@ Eigen::MatrixXd StripAeroelasticSystem::linear_state_matrix() const {
   // differences of rhs() at unit vectors: exact to rounding. Done on a copy (rhs() holds state).
   StripAeroelasticSystem linear = *this;
   linear.segments_.assign(stations_, StaticDeviation::Segment{});
-  linear.gust_length_tau_ = 0.0;
+  linear.gust_ = {};
   const auto size = static_cast<Eigen::Index>(size_);
   Eigen::MatrixXd a(size, size);
   std::vector<double> y(size_, 0.0), f0(size_), f1(size_);

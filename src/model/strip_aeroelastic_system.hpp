@@ -29,7 +29,8 @@
 #include <span>
 #include <vector>
 
-#include "model/aeroelastic_system.hpp"  // Gust
+#include "model/aeroelastic_system.hpp"  // StationOutputs
+#include "model/gust.hpp"
 #include "model/lag_model.hpp"
 #include "model/model_definition.hpp"
 #include "model/onera_coefficients.hpp"
@@ -119,6 +120,8 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
  private:
   // Everything of one evaluation that the outputs reuse; members, so that rhs() allocates nothing.
   void evaluate(double tau, std::span<const double> y) const;
+  // Station s's loads from the last evaluate().
+  [[nodiscard]] StripStationOutputs evaluated_station(std::size_t s, std::span<const double> y) const;
   [[nodiscard]] double uniform_alpha(double tau) const;
   [[nodiscard]] double uniform_alpha_rate(double tau) const;
 
@@ -134,7 +137,7 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
   std::size_t section_mode_ = 0;
   std::size_t monitor_ = 0;
   double alpha_limit_ = 1.0, modal_limit_ = 1e3;
-  double gust_alpha_ = 0.0, gust_start_tau_ = 0.0, gust_length_tau_ = 0.0;
+  GustAngle gust_;
 
   Eigen::MatrixXd stiffness_, damping_;          // K(U), D(U)
   Eigen::MatrixXd lift_weight_, moment_weight_;  // N x n: w_s H_s and 2 w_s Theta_s (rows)
