@@ -121,8 +121,7 @@ std::string state_name(const StripAeroelasticSystem& system, std::size_t i) {
   if (i < 2 * n) return fmt::format("q{}'", i - n + 1);
   const std::size_t poles = system.lag_poles();
   if (i < system.index_cl2(0)) {
-    return fmt::format("the lag state z[{}][{}] of station {}", (i - 2 * n) % poles, (i - 2 * n) / poles,
-                       (i - 2 * n) / poles + 1);
+    return fmt::format("lag state {} of station {}", (i - 2 * n) % poles + 1, (i - 2 * n) / poles + 1);
   }
   constexpr const char* kStall[] = {"CL2", "CL2'", "CM2", "CM2'"};
   const std::size_t k = i - system.index_cl2(0);
