@@ -469,11 +469,17 @@ class SimulationRun {
     const std::span<const double> y = step.y;
     const double t_now = step.t;
     // A non-finite state is a failure, never a divergence (its event functions are NaN too).
-    if (!all_finite(y)) {
+    // The deviation sums every structural state, and a non-finite aerodynamic state reaches
+    // them within the step (the integrators also refuse a non-finite error estimate): one
+    // test per step instead of one per state.
+    const double dev = deviation(y);
+    if (!std::isfinite(dev)) {
       const auto bad = static_cast<std::size_t>(
           std::find_if(y.begin(), y.end(), [](double v) { return !std::isfinite(v); }) - y.begin());
-      return stop(Outcome::kFailed, fmt::format("the state became non-finite at t = {:.6g} s: {} = {}",
-                                                t_now * s_per_tau_, state_name(system_, bad), y[bad]));
+      return stop(Outcome::kFailed,
+                  bad < y.size() ? fmt::format("the state became non-finite at t = {:.6g} s: {} = {}",
+                                               t_now * s_per_tau_, state_name(system_, bad), y[bad])
+                                 : fmt::format("the modal deviation overflowed at t = {:.6g} s", t_now * s_per_tau_));
     }
     tracker_.observe(y[mode_]);
     bool restart = false;
@@ -506,7 +512,6 @@ class SimulationRun {
       }
     }
 
-    const double dev = deviation(y);
     peak_deviation_ = std::max(peak_deviation_, dev);
     const bool disturbances_over = next_break_ >= break_points_.size();
     if (!decided_ && !sampling_ && disturbances_over && dev <= options_.decay_fraction * peak_deviation_) {
