@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,7 @@ TEST(SweepOptions, TheSweepReturnsTheRefusalAndRunsNothing) {
   EXPECT_THAT(r.BriefReport(), HasSubstr("invalid_options"));
 }
 
-TEST(LcoBranchOptions, HarmonicsAndMinimumAmplitudeAreRefusedByName) {
+TEST(LcoBranchOptions, HarmonicsMinimumAmplitudeAndScalesAreRefusedByName) {
   std::string why;
   EXPECT_TRUE(LcoBranchOptions{}.IsValid(&why));
   LcoBranchOptions o;
@@ -61,6 +62,14 @@ TEST(LcoBranchOptions, HarmonicsAndMinimumAmplitudeAreRefusedByName) {
   o.minimum_q2_amplitude = -1e-6;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THAT(why, HasSubstr("LcoBranchOptions::minimum_q2_amplitude"));
+  o = LcoBranchOptions{};
+  o.q1_scale = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("LcoBranchOptions::q1_scale = 0"));
+  o = LcoBranchOptions{};
+  o.q2_scale = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("LcoBranchOptions::q2_scale = inf"));
 }
 
 TEST(LcoBranchOptions, TheContinuationReturnsTheRefusalWithoutAPoint) {

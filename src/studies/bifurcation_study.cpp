@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "harmonic/harmonic_balance_n.hpp"
+#include "harmonic/hbn_at_amplitude.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
 #include "model/static_deviation.hpp"
 #include "numerics/angles.hpp"
@@ -26,14 +28,47 @@ struct SpeedRange {
   double from, to;
 };
 
+/// The q2 amplitude at which a polynomial spring's nonlinear part is 10 % of its linear part,
+/// max over pitch and plunge of |c2| A + |c3| A^2 = 0.1 (both modal amplitudes taken as A):
+/// small enough that the branch is within Newton's reach of the flutter mode (U - U_H = O(A^2)),
+/// large enough that the continuation's first steps, a quarter of A, keep clear of the
+/// equilibrium (A = 0, which solves HB-N at every speed). Zero without a polynomial spring.
+double smooth_start_amplitude(const TypicalSection& s) {
+  double best = 0.0;
+  for (const auto& [c2, c3] : {std::pair{s.pitch_c2_per_rad, s.pitch_c3_per_rad2}, std::pair{s.plunge_c2, s.plunge_c3}}) {
+    const double a = std::abs(c2), b = std::abs(c3);
+    if (a == 0.0 && b == 0.0) continue;
+    // The positive root of b A^2 + a A - 0.1 = 0, written without cancellation.
+    const double root = 0.2 / (a + std::sqrt(a * a + 0.4 * b));
+    best = best == 0.0 ? root : std::min(best, root);
+  }
+  return best;
+}
+
 /// The branch's start at the linear flutter point, where a branch without a time-domain cycle
-/// (a subcritical one: all of it unstable) leaves the equilibrium: the report's HB-1 from the
-/// flutter mode at the amplitude that takes alpha a quarter past the stall margin (below it
-/// the equilibrium at the flutter speed is neutral: no nonlinearity acts), then HB-N from it.
-/// Needs the break-point polar (HB-1's); `why` says why there is no start.
+/// (a subcritical one: all of it unstable) leaves the equilibrium. With a polynomial spring the
+/// nonlinearity acts at any amplitude: HB-N at a small q2 amplitude, the speed unknown, from the
+/// flutter mode (harmonic/hbn_at_amplitude.hpp). Otherwise the stall is the nonlinearity, and it
+/// acts only past the stall margin (below it the equilibrium at the flutter speed is neutral):
+/// the report's HB-1 from the flutter mode at the amplitude that takes alpha a quarter past the
+/// stall margin, then HB-N from it; that needs the break-point polar (HB-1's). `why` says why
+/// there is no start.
 std::optional<HbnResult> solve_at_flutter_point(const ModelDefinition& model, int harmonics, std::string& why) {
+  HbnOptions options;
+  options.harmonics = harmonics;
+  if (model.nonlinear_structure()) {
+    const double ub = model.torsion_frequency_rad_s() * model.semi_chord_m();
+    const HbnResult r = solve_hbn_from_hopf_point(model, kFlutterSearchLow * ub, kFlutterSearchHigh * ub,
+                                                  smooth_start_amplitude(model.typical_section()), options);
+    if (!r.converged()) {
+      why = fmt::format("HB-{} near the Hopf point: {}", harmonics, r.message);
+      return std::nullopt;
+    }
+    return r;
+  }
   if (model.aero.polar.kind != PolarDefinition::Kind::kBreakPoint) {
-    why = "the start at the linear flutter point needs the report's HB-1, i.e. a break-point polar";
+    why = "without a structural nonlinearity, the start at the linear flutter point needs the report's HB-1, "
+          "i.e. a break-point polar";
     return std::nullopt;
   }
   const ReportHarmonicBalance report(model);
@@ -50,8 +85,6 @@ std::optional<HbnResult> solve_at_flutter_point(const ModelDefinition& model, in
     why = fmt::format("HB-1 from the linear flutter point at q2s = {:.4g}: {}", q2s, hb1.message);
     return std::nullopt;
   }
-  HbnOptions options;
-  options.harmonics = harmonics;
   const HarmonicBalanceN hbn(model, hb1.speed_m_s, options);
   const HbnResult r = hbn.solve(hbn.guess_from_report(hb1.state));
   if (!r.converged()) {
@@ -63,18 +96,27 @@ std::optional<HbnResult> solve_at_flutter_point(const ModelDefinition& model, in
 
 /// Continues the branch through `start` (at `speed`) down and up, to the ends of the range
 /// (both directions at once when there are threads for it), with Floquet stability at every
-/// point; `parameter_max` may lie beyond the range when the start does.
+/// point; `parameter_max` may lie beyond the range when the start does. The first step is at
+/// most `first_step_max` (scaled arclength).
 void continue_through(const ModelDefinition& model, double speed, const HbnSolution& start, const SpeedRange& range,
-                      double parameter_max, int harmonics, double alpha_limit_deg, int threads, BifurcationBranch& b) {
+                      double parameter_max, int harmonics, double alpha_limit_deg, int threads, BifurcationBranch& b,
+                      double first_step_max = std::numeric_limits<double>::infinity()) {
   LcoBranchOptions o;
   o.harmonics = harmonics;
   o.alpha_limit_deg = alpha_limit_deg;
   o.stability = true;
+  // A polynomial spring's cycles are measured against the amplitude at which it is 10 %
+  // nonlinear, q1's in the start's proportion to q2.
+  if (model.nonlinear_structure()) {
+    o.q2_scale = smooth_start_amplitude(model.typical_section());
+    const double q1_per_q2 = start.first_harmonic(start.q1) / start.first_harmonic(start.q2);
+    o.q1_scale = std::isfinite(q1_per_q2) && q1_per_q2 > 0.0 ? q1_per_q2 * o.q2_scale : o.q2_scale;
+  }
   // Steps of at most a fortieth of the range (0.01 to 0.25 m/s): a smooth curve, and points
   // close enough for linear interpolation between them to 1e-3 or so.
   const double step = std::clamp((range.to - range.from) / 40.0, 0.01, 0.25);
   o.continuation.max_step = step;
-  o.continuation.initial_step = std::min(0.05, step);
+  o.continuation.initial_step = std::min({0.05, step, first_step_max});
   o.continuation.max_points = 100 + static_cast<int>(4.0 * (range.to - range.from) / step);
   o.continuation.parameter_min = range.from;
   o.continuation.parameter_max = parameter_max;
@@ -143,11 +185,14 @@ void continue_branch_from(const ModelDefinition& model, const std::vector<SweepP
     return;
   }
   b.start_speed_m_s = flutter->speed_m_s;
-  b.start = fmt::format("the linear flutter point, past the stall margin (HB-{} at {:.6g} m/s, alpha amplitude "
-                        "{:.3g} deg), since {}",
-                        harmonics, flutter->speed_m_s, flutter->alpha_amplitude_deg, no_cycle);
+  b.start = fmt::format("the linear flutter point, {} (HB-{} at {:.6g} m/s, alpha amplitude {:.3g} deg), since {}",
+                        model.nonlinear_structure() ? "at a small amplitude" : "past the stall margin", harmonics,
+                        flutter->speed_m_s, flutter->alpha_amplitude_deg, no_cycle);
+  // From the small amplitude of a polynomial spring's start (1 in the arclength's units), a
+  // first step of a quarter of it: not onto the equilibrium.
   continue_through(model, flutter->speed_m_s, flutter->solution, range, std::max(range.to, flutter->speed_m_s + 1.0),
-                   harmonics, alpha_limit_deg, threads, b);
+                   harmonics, alpha_limit_deg, threads, b,
+                   model.nonlinear_structure() ? 0.25 : std::numeric_limits<double>::infinity());
   // The onset is the flutter point itself, which the branch's low-amplitude end approaches.
   b.onset_speed_m_s.reset();
   if (b.up.onset_found && b.up.onset_speed_m_s >= range.from && b.up.onset_speed_m_s <= range.to) {

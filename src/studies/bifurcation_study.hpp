@@ -8,9 +8,11 @@
 /// The branch starts from the first settled time-domain cycles of the range (lowest speed
 /// first, at most three tried): HB-N from the cycle's samples, by steps in N if Newton does not
 /// make it in one go. Without such a cycle (a subcritical branch: all of it unstable, nothing
-/// for the time domain to settle into) it starts at the linear flutter point: the report's HB-1
-/// from the flutter mode at the amplitude that takes alpha a quarter past the stall margin (it
-/// needs the break-point polar), then HB-N from it. From its start the branch is continued down
+/// for the time domain to settle into) it starts at the linear flutter point: with a polynomial
+/// spring, HB-N at a small amplitude with the speed unknown, from the flutter mode
+/// (harmonic/hbn_at_amplitude.hpp); otherwise the report's HB-1 from the flutter mode at the
+/// amplitude that takes alpha a quarter past the stall margin (it needs the break-point polar),
+/// then HB-N from it. From its start the branch is continued down
 /// and up by pseudo-arclength (steps of at most a fortieth of the range, 0.01 to 0.25 m/s),
 /// Floquet stability at every point; where it ends at zero amplitude inside the range, a second,
 /// finer continuation down (at least ten steps of at most 0.05 m/s, no stability) extrapolates

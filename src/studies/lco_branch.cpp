@@ -23,6 +23,11 @@ bool LcoBranchOptions::IsValid(std::string* why) const {
   if (!(alpha_limit_deg > 0.0 && alpha_limit_deg <= 90.0)) {
     return refuse(why, fmt::format("LcoBranchOptions::alpha_limit_deg = {} must be in (0, 90]", alpha_limit_deg));
   }
+  for (const auto& [name, scale] : {std::pair{"q1_scale", q1_scale}, std::pair{"q2_scale", q2_scale}}) {
+    if (!(scale > 0.0 && std::isfinite(scale))) {
+      return refuse(why, fmt::format("LcoBranchOptions::{} = {} must be positive and finite", name, scale));
+    }
+  }
   return true;
 }
 
@@ -63,9 +68,13 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
   const Eigen::VectorXd x0 = hbn.pack_unknowns(start);
   Eigen::VectorXd y0(x0.size() + 1);
   y0 << x0, speed_m_s;
-  // Arclength scales: the modal amplitudes and stall parts as they are, the speed in 1 m/s.
+  // Arclength scales: q1's and q2's coefficients in q1_scale and q2_scale, the frequency (q2's
+  // a1 slot) and the stall parts as they are, the speed in 1 m/s.
+  const Eigen::Index width = 2 * options.harmonics + 1;
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(y0.size());
-  scale[y0.size() - 1] = 1.0;
+  scale.head(width).setConstant(options.q1_scale);
+  scale.segment(width, width).setConstant(options.q2_scale);
+  scale[width + 1] = 1.0;
 
   const BranchStability floquet = [&](const Eigen::VectorXd& y, double& measure) {
     const double u = y[y.size() - 1];
@@ -80,8 +89,12 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
   };
   ContinuationOptions continuation = options.continuation;
   const Eigen::Index q2_sine = (2 * options.harmonics + 1) + 2;  // q2's b1 in the unknowns
-  continuation.stop = [&options, q2_sine](const Eigen::VectorXd& y) {
-    return std::abs(y[q2_sine]) < options.minimum_q2_amplitude;
+  // The onset: the amplitude vanishes, or q2's b1 changes sign. Through zero amplitude the
+  // branch goes on as its mirror image (b1 -> -b1 at the same speeds: the same cycles half a
+  // period later), which a step small next to the amplitude crosses without landing near zero.
+  const double start_sign = y0[q2_sine] < 0.0 ? -1.0 : 1.0;
+  continuation.stop = [&options, q2_sine, start_sign](const Eigen::VectorXd& y) {
+    return std::abs(y[q2_sine]) < options.minimum_q2_amplitude || start_sign * y[q2_sine] < 0.0;
   };
   const ContinuationResult c =
       continue_branch(residual, y0, scale, direction, continuation, options.stability ? floquet : BranchStability{});
@@ -89,8 +102,14 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
   LcoBranch branch;
   branch.message = c.message;
   const double divergence_m_s = divergence_speed(definition);
-  for (const Fold& f : c.folds) branch.fold_speeds_m_s.push_back(f.parameter);
+  // The last point past zero amplitude (not at it: that is the equilibrium, kept) is the mirror
+  // image: left out, the onset before it.
+  bool crossed = false;
   for (const ContinuationPoint& p : c.points) {
+    if (start_sign * p.y[q2_sine] <= -options.minimum_q2_amplitude) {
+      crossed = true;
+      break;
+    }
     const double u = p.y[p.y.size() - 1];
     const HbnSolution solution = hbn.unpack_unknowns(p.y.head(p.y.size() - 1));
     LcoBranchPoint b;
@@ -108,7 +127,12 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
     b.sanity = hb_sanity(u, b.alpha_mean_deg, divergence_m_s, options.alpha_limit_deg);
     branch.points.push_back(b);
   }
-  if (!branch.points.empty() && branch.points.back().q2_amplitude < options.minimum_q2_amplitude) {
+  // A turning point in speed between the last point kept and its mirror image is the Hopf
+  // point itself (U(A) is even in A), not a fold.
+  for (const Fold& f : c.folds) {
+    if (f.after_point + 1 < branch.points.size()) branch.fold_speeds_m_s.push_back(f.parameter);
+  }
+  if (crossed || (!branch.points.empty() && branch.points.back().q2_amplitude < options.minimum_q2_amplitude)) {
     branch.termination = LcoBranchTermination::kOnset;
   }
   // The onset: amplitude -> 0, from the last three points that still oscillate.
@@ -116,7 +140,7 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
   for (const LcoBranchPoint& p : branch.points) {
     if (p.q2_amplitude >= options.minimum_q2_amplitude) live.push_back(&p);
   }
-  if (live.size() >= 3 && live.size() < branch.points.size()) {
+  if (live.size() >= 3 && (crossed || live.size() < branch.points.size())) {
     const LcoBranchPoint &a = *live[live.size() - 3], &b = *live[live.size() - 2], &d = *live.back();
     // Speed as a quadratic in the amplitude, evaluated at zero amplitude (Neville).
     const double x0 = a.q2_amplitude, x1 = b.q2_amplitude, x2 = d.q2_amplitude;

@@ -26,6 +26,11 @@ struct LcoBranchOptions {
   /// A point whose |mean alpha_ref| exceeds this is flagged (LcoBranchPoint::sanity), as the
   /// time domain would call it diverged: SimulationOptions::alpha_limit_rad in degrees; in (0, 90].
   double alpha_limit_deg = 45.0;
+  /// The arclength scales of q1's and q2's Fourier coefficients (modal units; the stall parts,
+  /// the frequency and the speed in 1 m/s keep scale 1), each > 0 and finite: typical amplitudes
+  /// of the branch. With amplitudes far below 1 (a rig's cycles of a few degrees), steps of the
+  /// continuation's max_step in modal units would stride across the branch near a fold.
+  double q1_scale = 1.0, q2_scale = 1.0;
 
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
