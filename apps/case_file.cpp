@@ -252,6 +252,12 @@ const std::vector<KeySpec>& schema() {
              TO(model.structure.section.pitch_c2_per_rad)),
       number("structure.typical_section.pitch_c3_per_rad2", kFinite, "1/rad^2",
              TO(model.structure.section.pitch_c3_per_rad2)),
+      angle("structure.typical_section.pitch_freeplay_gap_deg", kFinite, [](Draft& d, double v) {
+        d.c.model.structure.section.pitch_freeplay_gap_rad = d.si.pitch_freeplay_gap_rad = v;
+      }),
+      angle("structure.typical_section.pitch_freeplay_offset_deg", kFinite, [](Draft& d, double v) {
+        d.c.model.structure.section.pitch_freeplay_offset_rad = d.si.pitch_freeplay_offset_rad = v;
+      }),
       // The SI form (TypicalSectionSi; one form or the other, check_consistency).
       number("structure.typical_section.span_m", kFinite, "m", TO_SI(span_m)),
       number("structure.typical_section.pitch_inertia_kg_m2", kFinite, "kg m^2", TO_SI(pitch_inertia_kg_m2)),

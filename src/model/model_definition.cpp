@@ -87,6 +87,21 @@ void check_cantilever(const CantileverWing& w, Rules& r) {
   if (w.reference_phi_a) r.in("structure.cantilever.reference_phi_a", *w.reference_phi_a, kFinite);
 }
 
+// Pitch freeplay: a gap >= 0 (deg in the file) and a finite offset; with a gap, no pitch
+// polynomial (the two are exclusive: which stiffness acts inside and beyond the gap would be a
+// modelling choice the case does not state). `polynomial_keys` names the polynomial's keys.
+void check_freeplay(double gap_rad, double offset_rad, bool pitch_polynomial, std::string_view polynomial_keys,
+                    Rules& r) {
+  constexpr std::string_view gap_key = "structure.typical_section.pitch_freeplay_gap_deg";
+  r.angle_in(gap_key, gap_rad, kNonNegative);
+  r.angle_in("structure.typical_section.pitch_freeplay_offset_deg", offset_rad, kFinite);
+  if (r.ok() && gap_rad > 0.0 && pitch_polynomial) {
+    r.fail(gap_key, fmt::format("{} = {:.12g} and {} are both given: pitch freeplay and the polynomial pitch "
+                                "spring are exclusive (give one or the other)",
+                                gap_key, gap_rad * kDegPerRad, polynomial_keys));
+  }
+}
+
 void check_section(const TypicalSection& s, Rules& r) {
   r.in("structure.typical_section.elastic_axis_a_h", s.elastic_axis_a_h, kClosedSymmetric,
        "semi-chords");
@@ -105,6 +120,9 @@ void check_section(const TypicalSection& s, Rules& r) {
   r.in("structure.typical_section.plunge_c3", s.plunge_c3, kFinite);
   r.in("structure.typical_section.pitch_c2_per_rad", s.pitch_c2_per_rad, kFinite, "1/rad");
   r.in("structure.typical_section.pitch_c3_per_rad2", s.pitch_c3_per_rad2, kFinite, "1/rad^2");
+  check_freeplay(s.pitch_freeplay_gap_rad, s.pitch_freeplay_offset_rad,
+                 s.pitch_c2_per_rad != 0.0 || s.pitch_c3_per_rad2 != 0.0,
+                 "structure.typical_section.pitch_c2_per_rad / pitch_c3_per_rad2", r);
   // The mass matrix mu pi [[m_T/m, -x], [-x, r^2]] is positive definite only if
   // r^2 m_T/m > x^2, i.e. r > |x| when the heave mass is the wing's.
   const double ratio = s.heave_mass_ratio;
@@ -147,6 +165,9 @@ void check_section_si(const TypicalSectionSi& s, double semi_chord_m, Rules& r) 
   r.in(key("plunge_stiffness3_n_m3"), s.plunge_stiffness3_n_m3, kFinite, "N/m^3");
   r.in(key("pitch_stiffness2_n_m_rad2"), s.pitch_stiffness2_n_m_rad2, kFinite, "N m/rad^2");
   r.in(key("pitch_stiffness3_n_m_rad3"), s.pitch_stiffness3_n_m_rad3, kFinite, "N m/rad^3");
+  check_freeplay(s.pitch_freeplay_gap_rad, s.pitch_freeplay_offset_rad,
+                 s.pitch_stiffness2_n_m_rad2 != 0.0 || s.pitch_stiffness3_n_m_rad3 != 0.0,
+                 "structure.typical_section.pitch_stiffness2_n_m_rad2 / pitch_stiffness3_n_m_rad3", r);
   if (s.plunge_damping_n_s_m) r.in(key("plunge_damping_n_s_m"), *s.plunge_damping_n_s_m, kNonNegative, "N s/m");
   if (s.pitch_damping_n_m_s_rad) {
     r.in(key("pitch_damping_n_m_s_rad"), *s.pitch_damping_n_m_s_rad, kNonNegative, "N m s/rad");
@@ -269,6 +290,8 @@ TypicalSection resolve_typical_section(const TypicalSectionSi& si, double semi_c
   t.plunge_c3 = si.plunge_stiffness3_n_m3 * b * b / si.plunge_stiffness_n_m;
   t.pitch_c2_per_rad = si.pitch_stiffness2_n_m_rad2 / si.pitch_stiffness_n_m_rad;
   t.pitch_c3_per_rad2 = si.pitch_stiffness3_n_m_rad3 / si.pitch_stiffness_n_m_rad;
+  t.pitch_freeplay_gap_rad = si.pitch_freeplay_gap_rad;
+  t.pitch_freeplay_offset_rad = si.pitch_freeplay_offset_rad;
   return t;
 }
 

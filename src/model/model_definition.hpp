@@ -66,6 +66,10 @@ struct CantileverWing {
 ///     plunge  F_h = k_h b (eta + c2_h eta^2 + c3_h eta^3),  eta = h / b (up),
 ///     pitch   M_a = k_alpha (theta + c2_a theta^2 + c3_a theta^3),  theta the elastic pitch (rad),
 /// with k_h = m_T omega_h^2 and k_alpha = I_alpha omega_alpha^2 (docs/model.md, typical section).
+/// Freeplay in pitch (gap delta > 0, centred at theta_f) replaces the pitch spring by
+///     M_a = k_alpha F(theta),  F = theta - (theta_f + delta/2) above the gap, 0 inside
+///     |theta - theta_f| <= delta/2, theta - (theta_f - delta/2) below
+/// (model/freeplay.hpp); it excludes the pitch polynomial (ModelDefinition::Validate).
 struct TypicalSection {
   double elastic_axis_a_h = -0.5;         ///< elastic axis, semi-chords aft of mid-chord
   double static_unbalance_x_alpha = 0.25; ///< centre of mass aft of the elastic axis / b
@@ -80,7 +84,11 @@ struct TypicalSection {
   double plunge_c3 = 0.0;                 ///< c3_h: per (h/b)^2
   double pitch_c2_per_rad = 0.0;          ///< c2_a (1/rad)
   double pitch_c3_per_rad2 = 0.0;         ///< c3_a (1/rad^2)
+  double pitch_freeplay_gap_rad = 0.0;    ///< delta, total width of the pitch gap (rad); 0: none
+  double pitch_freeplay_offset_rad = 0.0; ///< theta_f, the gap's centre in elastic pitch (rad)
 
+  /// True with a pitch gap (delta > 0).
+  [[nodiscard]] bool pitch_freeplay() const { return pitch_freeplay_gap_rad > 0.0; }
   /// True if any polynomial coefficient is nonzero (the right-hand side's one branch).
   [[nodiscard]] bool nonlinear_stiffness() const {
     return plunge_c2 != 0.0 || plunge_c3 != 0.0 || pitch_c2_per_rad != 0.0 || pitch_c3_per_rad2 != 0.0;
@@ -104,6 +112,8 @@ struct TypicalSectionSi {
   double plunge_stiffness3_n_m3 = 0.0;      ///< k_h3 (N/m^3)
   double pitch_stiffness2_n_m_rad2 = 0.0;   ///< k_alpha2 (N m/rad^2)
   double pitch_stiffness3_n_m_rad3 = 0.0;   ///< k_alpha3 (N m/rad^3)
+  double pitch_freeplay_gap_rad = 0.0;      ///< delta (rad), as TypicalSection's
+  double pitch_freeplay_offset_rad = 0.0;   ///< theta_f (rad), as TypicalSection's
   /// Viscous dampers c_h (N s/m) and c_alpha (N m s/rad); unset: the damping ratios below.
   std::optional<double> plunge_damping_n_s_m, pitch_damping_n_m_s_rad;
   double plunge_damping_ratio = 0.0;
@@ -115,7 +125,7 @@ struct TypicalSectionSi {
 ///   mu = m_w / (pi rho b^2 span), heave_mass_ratio = m_T / m_w, r_alpha^2 = I_alpha / (m_w b^2),
 ///   omega_alpha^2 = k_alpha / I_alpha, omega_h^2 = k_h / m_T, zeta_h = c_h / (2 m_T omega_h),
 ///   zeta_alpha = c_alpha / (2 I_alpha omega_alpha), c2_a = k_alpha2 / k_alpha,
-///   c3_a = k_alpha3 / k_alpha, c2_h = k_h2 b / k_h, c3_h = k_h3 b^2 / k_h.
+///   c3_a = k_alpha3 / k_alpha, c2_h = k_h2 b / k_h, c3_h = k_h3 b^2 / k_h; the freeplay angles as they are.
 /// Assumes positive masses, inertia and linear stiffnesses (ModelDefinition::Validate).
 TypicalSection resolve_typical_section(const TypicalSectionSi& si, double semi_chord_m,
                                        double air_density_kg_m3);
@@ -170,7 +180,8 @@ struct ModelDefinition {
   /// incidence in (-90, 90) deg; the cantilever's reference station in [0, 1]; the section's
   /// a_h in [-1, 1], x_alpha in (-1, 1), heave_mass_ratio >= 1 and r_alpha^2 heave_mass_ratio
   /// > x_alpha^2 (a positive definite mass matrix; r_alpha > |x_alpha| when the ratio is 1),
-  /// finite polynomial stiffness coefficients; in the SI form positive masses, inertia, span and
+  /// finite polynomial stiffness coefficients; a pitch freeplay gap >= 0 and offset finite, a gap
+/// > 0 only without the pitch polynomial (c2_a = c3_a = 0: the two are exclusive); in the SI form positive masses, inertia, span and
   /// linear stiffnesses, heave_mass_kg >= wing_mass_kg, dampers >= 0; finite ONERA coefficients; the ONERA lag's lambda1 > 0 (a stable pole); a break
   /// point's stall angle in (0, 90) deg; a polar table of >= 2 rows with strictly increasing
   /// angles and finite values (StaticDeviation::check_table). Only the selected structure, lag
@@ -196,10 +207,12 @@ struct ModelDefinition {
   /// The nondimensional typical section the solvers use: structure.section, or the SI form
   /// resolved (resolve_typical_section) when structure.section_si is set.
   [[nodiscard]] TypicalSection typical_section() const;
-  /// A typical section with a polynomial spring (TypicalSection::nonlinear_stiffness): the
-  /// report's HB-1, whose describing functions know only the stall, does not apply.
+  /// A typical section with a polynomial spring (TypicalSection::nonlinear_stiffness) or pitch
+  /// freeplay: the report's HB-1, whose describing functions know only the stall, does not apply.
   [[nodiscard]] bool nonlinear_structure() const {
-    return structure.kind == StructureKind::kTypicalSection && typical_section().nonlinear_stiffness();
+    if (structure.kind != StructureKind::kTypicalSection) return false;
+    const TypicalSection t = typical_section();
+    return t.nonlinear_stiffness() || t.pitch_freeplay();
   }
   /// Torsion (pitch) frequency, the reference for U / (b omega_alpha).
   [[nodiscard]] double torsion_frequency_rad_s() const {

@@ -69,6 +69,8 @@ StructuralModel section_model(const ModelDefinition& d) {
   s.quadratic_stiffness << t.plunge_c2, t.pitch_c2_per_rad;
   s.cubic_stiffness << t.plunge_c3, t.pitch_c3_per_rad2;
   s.nonlinear_stiffness = t.nonlinear_stiffness();
+  s.pitch_freeplay = t.pitch_freeplay();
+  s.freeplay = Freeplay::of(t.pitch_freeplay_gap_rad, t.pitch_freeplay_offset_rad);
   const Eigen::Vector2d H(1.0, 0.5 + t.elastic_axis_a_h);
   const Eigen::Vector2d T(0.0, 1.0);
   ShapeIntegrals& g = s.shapes;

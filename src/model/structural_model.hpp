@@ -14,6 +14,7 @@
 
 #include <Eigen/Dense>
 
+#include "model/freeplay.hpp"
 #include "model/model_definition.hpp"
 
 namespace stallflutter {
@@ -51,6 +52,10 @@ struct StructuralModel {
   Eigen::Vector2d quadratic_stiffness = Eigen::Vector2d::Zero();  ///< (c2_h, c2_a)
   Eigen::Vector2d cubic_stiffness = Eigen::Vector2d::Zero();      ///< (c3_h, c3_a)
   bool nonlinear_stiffness = false;  ///< any of them nonzero
+  /// Pitch freeplay (typical section only, model/freeplay.hpp): the pitch spring's force is
+  /// K_22 F(q2) instead of K_22 q2; exclusive with the pitch polynomial.
+  bool pitch_freeplay = false;
+  Freeplay freeplay;  ///< its corners in q2 = theta (rad), if pitch_freeplay
 
   /// The generalised restoring force beyond the linear one, K_omega-scaled: the nonlinear part
   /// f_nl(q) = diag(K_omega) (c2 .* q.^2 + c3 .* q.^3) (times (b/U)^2 for K(U)), and its
