@@ -191,8 +191,8 @@ int run_hb(const HbArguments& a) {
   require_break_point_polar(c, "the report's HB needs the break-point polar (aero.polar.kind = \"break_point\"), "
                                  "its describing functions are in closed form for it");
   if (c.model.nonlinear_structure()) {
-    throw UsageError(fmt::format("{}: the structure has a polynomial spring, which the report's HB-1 does not "
-                                 "model: use sweep --method hb or crosscheck (HB-N)", c.source_path));
+    throw UsageError(fmt::format("{}: the structure has a polynomial spring or pitch freeplay, which the report's "
+                                 "HB-1 does not model: use sweep --method hb or crosscheck (HB-N)", c.source_path));
   }
   check_outputs({{"CASE", a.input.path}}, {a.out.named()});
 

@@ -1,5 +1,6 @@
 #include "model/aeroelastic_system.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -59,8 +60,50 @@ AeroelasticSystem::AeroelasticSystem(const ModelDefinition& d, double speed_m_s)
   acc_per_cm2_ = effective_mass_inverse_ * moment_nl_;
   nonlinear_stiffness_ = structure_.nonlinear_stiffness;
   acc_per_restoring_ = effective_mass_inverse_ * stiffness_.diagonal().asDiagonal();
+  pitch_freeplay_ = structure_.pitch_freeplay;
+  structural_branch_ = nonlinear_stiffness_ || pitch_freeplay_;
+  set_freeplay_region(structure_.freeplay.region(0.0));  // at rest, q = 0
 }
 
+void AeroelasticSystem::set_freeplay_region(int region) {
+  freeplay_region_ = region;
+  freeplay_extra_slope_ = Freeplay::slope(region) - 1.0;
+  freeplay_extra_offset_ = structure_.freeplay.offset(region);
+}
+
+void AeroelasticSystem::update_freeplay_region_after_event(int event, int direction, double theta) {
+  set_freeplay_region(structure_.freeplay.region_after_crossing(freeplay_region_, event == kEventFreeplayAbove,
+                                                                direction, theta));
+}
+
+void AeroelasticSystem::set_regions_from_state(double tau, std::span<const double> y) {
+  set_region(deviation_.region(alpha_reference(tau, y)));
+  if (pitch_freeplay_) set_freeplay_region(structure_.freeplay.region(y[1]));
+}
+
+bool AeroelasticSystem::switch_crossed_regions(std::span<const int> dirs, double tau, std::span<const double> y) {
+  bool switched = false;
+  for (int e : {kEventNodeBelow, kEventNodeAbove}) {
+    if (dirs[e] != 0) {
+      update_region_after_event(e, dirs[e], alpha_reference(tau, y));
+      switched = true;
+    }
+  }
+  if (pitch_freeplay_) {
+    for (int e : {kEventFreeplayBelow, kEventFreeplayAbove}) {
+      if (dirs[e] != 0) {
+        update_freeplay_region_after_event(e, dirs[e], y[1]);
+        switched = true;
+      }
+    }
+  }
+  return switched;
+}
+
+void AeroelasticSystem::freeplay_event_gradient(std::span<double> gradient) const {
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  gradient[index_q(1)] = 1.0;
+}
 void AeroelasticSystem::set_gust(const Gust& gust) { gust_ = GustAngle::of(gust, speed_, seconds_per_tau()); }
 
 double AeroelasticSystem::uniform_alpha(double tau) const { return root_angle_ + gust_.angle(tau); }
@@ -81,10 +124,16 @@ double AeroelasticSystem::uniform_alpha_rate(double tau) const { return gust_.ra
           acc_per_cm2_ * y[index_cm2()] + effective_mass_inverse_ * lag_load;
   // The polynomial springs' K_ii (c2_i q_i^2 + c3_i q_i^3): one predictable branch, so that a
   // linear structure pays nothing for it.
-  if (nonlinear_stiffness_) {
-    const StructuralModel& st = structure_;
-    r.acc -= acc_per_restoring_ *
-             r.q.cwiseProduct(r.q).cwiseProduct(st.quadratic_stiffness + st.cubic_stiffness.cwiseProduct(r.q));
+  // Freeplay: K_22 (F(q2) - q2) on the region held, linear there (one more test in the same branch).
+  if (structural_branch_) {
+    if (nonlinear_stiffness_) {
+      const StructuralModel& st = structure_;
+      r.acc -= acc_per_restoring_ *
+               r.q.cwiseProduct(r.q).cwiseProduct(st.quadratic_stiffness + st.cubic_stiffness.cwiseProduct(r.q));
+    }
+    if (pitch_freeplay_) {
+      r.acc -= acc_per_restoring_.col(1) * (freeplay_extra_slope_ * r.q[1] + freeplay_extra_offset_);
+    }
   }
   const Eigen::Vector2d& hr = structure_.h_reference;
   const Eigen::Vector2d& tr = structure_.theta_reference;
@@ -136,6 +185,11 @@ void AeroelasticSystem::events(double tau, std::span<const double> y, std::span<
   g[kEventSection] = y[index_rate(section_mode_)];
   g[kEventAlphaLimit] = alpha_limit_ * alpha_limit_ - alpha * alpha;
   g[kEventModalLimit] = modal_limit_ * modal_limit_ - (y[0] * y[0] + y[1] * y[1]);
+  if (pitch_freeplay_) {
+    const Freeplay& f = structure_.freeplay;
+    g[kEventFreeplayBelow] = freeplay_region_ > 0 ? y[1] - (freeplay_region_ == 1 ? f.lower : f.upper) : 1.0;
+    g[kEventFreeplayAbove] = freeplay_region_ < 2 ? y[1] - (freeplay_region_ == 0 ? f.lower : f.upper) : -1.0;
+  }
 }
 
 void AeroelasticSystem::update_region_after_event(int event, int direction, double alpha_ref) {
@@ -168,7 +222,7 @@ std::vector<double> AeroelasticSystem::steady_state(const Eigen::Vector2d& q) {
   y[0] = q[0];
   y[1] = q[1];
   const double alpha = alpha_reference(0.0, y);
-  set_region(deviation_.region(alpha));
+  set_regions_from_state(0.0, y);
   const Eigen::Vector2d lag_input = g_int_ * uniform_alpha(0.0) + g_theta_ * q;
   for (std::size_t k = 0; k < lag_poles(); ++k) {
     const double gain = lag_.residues[k] / lag_.poles[k];
@@ -186,6 +240,7 @@ Eigen::MatrixXd AeroelasticSystem::linear_state_matrix() const {
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
   a.block<2, 2>(0, 2).setIdentity();
   a.block<2, 2>(2, 0) = acc_per_q_;
+  if (pitch_freeplay_) a.block<2, 1>(2, 1) -= acc_per_restoring_.col(1) * freeplay_extra_slope_;
   a.block<2, 2>(2, 2) = acc_per_v_;
   const auto cl2 = static_cast<Eigen::Index>(index_cl2());
   const auto cm2 = static_cast<Eigen::Index>(index_cm2());

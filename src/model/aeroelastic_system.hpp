@@ -16,7 +16,12 @@
 ///
 /// The static deviation dCz is piecewise linear in alpha: the branch (region) is a member,
 /// held fixed between events that locate the node crossings, so that the right-hand side is
-/// smooth wherever the integrator evaluates it.
+/// smooth wherever the integrator evaluates it. Pitch freeplay (typical section,
+/// model/freeplay.hpp) is handled the same way: its region (below / inside / above the gap) is
+/// a second member, switched at the corner events kEventFreeplayBelow / kEventFreeplayAbove,
+/// which exist only with a gap (event_count() is then kEventCountWithFreeplay). The vector field
+/// is continuous across a corner (F is), so no state jumps and the saltation matrix there is the
+/// identity: the corner events need no reset, only the restart.
 
 #include <Eigen/Dense>
 #include <cstdint>
@@ -50,6 +55,10 @@ enum AeroelasticEvent : int {
   kEventAlphaLimit = 3,  ///< alpha_limit^2 - alpha_ref^2 (diverged at -1 crossing)
   kEventModalLimit = 4,  ///< modal_limit^2 - |q|^2 (diverged at -1 crossing)
   kEventCount = 5,
+  // Only with pitch freeplay (after the others, so that their numbering holds):
+  kEventFreeplayBelow = 5,  ///< q2 - (corner below the current freeplay region)
+  kEventFreeplayAbove = 6,  ///< q2 - (corner above the current freeplay region)
+  kEventCountWithFreeplay = 7,
 };
 
 class AeroelasticSystem final : public OdeSystem {
@@ -60,7 +69,9 @@ class AeroelasticSystem final : public OdeSystem {
   // OdeSystem
   [[nodiscard]] std::size_t state_size() const override { return size_; }
   bool rhs(double tau, std::span<const double> y, std::span<double> ydot) override;
-  [[nodiscard]] std::size_t event_count() const override { return kEventCount; }
+  [[nodiscard]] std::size_t event_count() const override {
+    return pitch_freeplay_ ? kEventCountWithFreeplay : kEventCount;
+  }
   void events(double tau, std::span<const double> y, std::span<double> g) override;
 
   // Layout
@@ -81,6 +92,24 @@ class AeroelasticSystem final : public OdeSystem {
   /// Region after an event of the node functions crossed in `direction`.
   void update_region_after_event(int event, int direction, double alpha_ref);
 
+  // Pitch freeplay (structure().pitch_freeplay): the region of F held by the right-hand side
+  // (0 below the gap, 1 inside, 2 above; Freeplay::region).
+  [[nodiscard]] bool pitch_freeplay() const { return pitch_freeplay_; }
+  [[nodiscard]] int freeplay_region() const { return freeplay_region_; }
+  void set_freeplay_region(int region);
+  /// The switch at a crossing of event `event` (kEventFreeplayBelow / Above) in `direction`,
+  /// q2 = theta the elastic pitch there.
+  void update_freeplay_region_after_event(int event, int direction, double theta);
+  /// Both regions (dCz at alpha_ref, freeplay at q2) from the state at (tau, y): what every
+  /// (re)start of an integration sets.
+  void set_regions_from_state(double tau, std::span<const double> y);
+  /// Switches the region of every region event (node or freeplay corner) that `directions`
+  /// (the integrator's, per event function) says crossed; true if any did (a restart).
+  bool switch_crossed_regions(std::span<const int> directions, double tau, std::span<const double> y);
+  /// d g / d y of the freeplay corner events (g = q2 - corner: e_{q2}, exact), written into
+  /// `gradient` (state_size()); d g / d tau is 0.
+  void freeplay_event_gradient(std::span<double> gradient) const;
+
   void set_gust(const Gust& gust);
   /// Poincare section on the rate of modal coordinate `mode` (0 or 1).
   void set_section_mode(int mode) { section_mode_ = mode; }
@@ -99,7 +128,8 @@ class AeroelasticSystem final : public OdeSystem {
 
   /// State matrix of the unstalled (linear) system, dCz = 0: y' = A y + forcing. Assembled
   /// from the modal matrices directly, not by differencing rhs(). With a polynomial spring it
-  /// is the linearisation about q = 0 (the linear stiffness K(U)).
+  /// is the linearisation about q = 0 (the linear stiffness K(U)); with pitch freeplay, the
+  /// pitch stiffness of the freeplay region held (set_freeplay_region: 0 inside the gap).
   [[nodiscard]] Eigen::MatrixXd linear_state_matrix() const;
 
   // Quantities the static and linear analyses use.
@@ -156,6 +186,12 @@ class AeroelasticSystem final : public OdeSystem {
   Eigen::Vector2d acc_per_alpha_u_, acc_per_alpha_u_rate_, acc_per_cl2_, acc_per_cm2_;
   bool nonlinear_stiffness_ = false;       // structure_.nonlinear_stiffness
   Eigen::Matrix2d acc_per_restoring_;      // (M - M_a)^-1 diag(K(U)): per unit c2 q^2 + c3 q^3
+  bool pitch_freeplay_ = false;            // structure_.pitch_freeplay
+  bool structural_branch_ = false;         // nonlinear_stiffness_ || pitch_freeplay_
+  int freeplay_region_ = 1;
+  // The freeplay's pitch force beyond the linear spring, K_22 (F(q2) - q2) = K_22 (slope - 1) q2
+  // + K_22 offset on the region held, as accelerations: acc -= acc_per_restoring_.col(1) (this).
+  double freeplay_extra_slope_ = 0.0, freeplay_extra_offset_ = 0.0;
   mutable std::uint64_t rhs_calls_ = 0;
 };
 

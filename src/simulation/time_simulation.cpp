@@ -158,14 +158,7 @@ int region_at(const StripAeroelasticSystem& s) { return s.regions()[s.monitor_st
 // Switches the regions of the node events that crossed; true if any did (a restart).
 bool switch_crossed_regions(AeroelasticSystem& system, std::span<const int> dirs, double tau,
                             std::span<const double> y) {
-  bool switched = false;
-  for (int e : {kEventNodeBelow, kEventNodeAbove}) {
-    if (dirs[e] != 0) {
-      system.update_region_after_event(e, dirs[e], system.alpha_reference(tau, y));
-      switched = true;
-    }
-  }
-  return switched;
+  return system.switch_crossed_regions(dirs, tau, y);
 }
 
 bool switch_crossed_regions(StripAeroelasticSystem& system, std::span<const int> dirs, double tau,
@@ -403,7 +396,7 @@ SimulationSummary simulate(const ModelDefinition& definition, double speed_m_s,
         alpha0 * kDegPerRad, q0, options.alpha_limit_rad * kDegPerRad, options.modal_limit);
     return summary;
   }
-  system.set_region(system.deviation().region(system.alpha_reference(0.0, y0)));
+  system.set_regions_from_state(0.0, y0);
   std::vector<ModalImpulse> impulses;
   if (disturbance.impulse_q_rate_per_s.squaredNorm() > 0.0) {
     impulses.push_back({disturbance.impulse_time_s, disturbance.impulse_q_rate_per_s});

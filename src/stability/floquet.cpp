@@ -15,7 +15,8 @@ namespace stallflutter {
 
 namespace {
 
-// The aeroelastic system with its node events as the switching surfaces.
+// The aeroelastic system with its node events as the switching surfaces, and with pitch
+// freeplay its two corner events after them (k = 2, 3).
 class AeroelasticSwitching final : public PiecewiseOdeSystem {
  public:
   explicit AeroelasticSwitching(AeroelasticSystem& system)
@@ -34,20 +35,33 @@ class AeroelasticSwitching final : public PiecewiseOdeSystem {
   bool rhs(double t, std::span<const double> y, std::span<double> ydot) override {
     return system_.rhs(t, y, ydot);
   }
-  [[nodiscard]] std::size_t event_count() const override { return 2; }
+  [[nodiscard]] std::size_t event_count() const override { return system_.pitch_freeplay() ? 4 : 2; }
   void events(double t, std::span<const double> y, std::span<double> g) override {
     system_.events(t, y, events_);
     g[0] = events_[kEventNodeBelow];
     g[1] = events_[kEventNodeAbove];
+    if (system_.pitch_freeplay()) {
+      g[2] = events_[kEventFreeplayBelow];
+      g[3] = events_[kEventFreeplayAbove];
+    }
   }
-  double switching_gradient(double t, std::span<const double> y, std::size_t /*k*/,
+  double switching_gradient(double t, std::span<const double> y, std::size_t k,
                             std::span<double> gradient) override {
+    if (k >= 2) {
+      system_.freeplay_event_gradient(gradient);  // q2 - corner: no time dependence
+      return 0.0;
+    }
     // Both node functions are alpha_ref - node: the same gradient. d/dt: the gust, if any.
     std::copy(alpha_gradient_.begin(), alpha_gradient_.end(), gradient.begin());
     const double ht = 1e-6 * (1.0 + std::abs(t));
     return (system_.alpha_reference(t + ht, y) - system_.alpha_reference(t - ht, y)) / (2.0 * ht);
   }
   void cross(std::size_t k, int direction, double t, std::span<const double> y) override {
+    if (k >= 2) {
+      system_.update_freeplay_region_after_event(k == 2 ? kEventFreeplayBelow : kEventFreeplayAbove, direction,
+                                                 y[system_.index_q(1)]);
+      return;
+    }
     const int event = k == 0 ? kEventNodeBelow : kEventNodeAbove;
     system_.update_region_after_event(event, direction, system_.alpha_reference(t, y));
   }
@@ -274,7 +288,7 @@ double closure(std::span<const double> y0, std::span<const double> y_end) {
 FloquetResult krylov_multipliers(AeroelasticSystem& system, const std::vector<double>& y0, double period_tau,
                                  const FloquetOptions& options) {
   const DominantMultipliersOptions k = krylov_options(options);
-  auto reset = [&] { system.set_region(system.deviation().region(system.alpha_reference(options.start_tau, y0))); };
+  auto reset = [&] { system.set_regions_from_state(options.start_tau, y0); };
   reset();
   AeroelasticSwitching switching(system);
   const DominantMultipliers d = dominant_multipliers(switching, y0, options.start_tau, period_tau, k, reset);
@@ -336,7 +350,7 @@ FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double>
     return refusal;
   }
   if (options.method == FloquetMethod::kKrylov) return krylov_multipliers(system, y0, period_tau, options);
-  system.set_region(system.deviation().region(system.alpha_reference(options.start_tau, y0)));
+  system.set_regions_from_state(options.start_tau, y0);
   AeroelasticSwitching switching(system);
   const Monodromy monodromy_result = monodromy(switching, y0, options.start_tau, period_tau, monodromy_options(options));
   if (!monodromy_result.usable()) {
@@ -400,7 +414,7 @@ PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double>
     }
     const std::vector<double> y(x.data(), x.data() + ni);
     AeroelasticSwitching switching(system);
-    system.set_region(system.deviation().region(system.alpha_reference(t0, y)));
+    system.set_regions_from_state(t0, y);
     shot = monodromy(switching, y, t0, period, m);
     if (!shot.usable()) {
       failure = "find_periodic_orbit: " + shot.message;

@@ -81,7 +81,7 @@ SimulationSummary simulate_continued(const ModelDefinition& definition, double s
                               system.index_cm2() + 1}) {
     y0[i] *= rate_scale;
   }
-  system.set_region(system.deviation().region(system.alpha_reference(0.0, y0)));
+  system.set_regions_from_state(0.0, y0);
   SimulationSummary summary = simulate_from_state(system, std::move(y0), equilibrium.q, options);
   summary.equilibrium = equilibrium;
   return summary;
