@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "model/aeroelastic_system.hpp"
+#include "model/static_equilibrium.hpp"
 #include "model/strip_aeroelastic_system.hpp"
 #include "numerics/bracketing.hpp"
 
@@ -51,7 +52,13 @@ FlutterSearch flutter_search(const std::function<LinearRoot(double)>& least_damp
 }  // namespace
 
 std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s) {
-  const AeroelasticSystem system(definition, speed_m_s);
+  AeroelasticSystem system(definition, speed_m_s);
+  if (system.pitch_freeplay()) {
+    // About the static equilibrium: the pitch stiffness of the freeplay region it lies in (on a
+    // corner, Freeplay::region's side: the gap at the lower corner, the spring at the upper).
+    const StaticEquilibrium eq = solve_static_equilibrium(system, 0.5 * std::numbers::pi);
+    system.set_freeplay_region(system.structure().freeplay.region(eq.found() ? eq.q[1] : 0.0));
+  }
   return roots_of(system.linear_state_matrix(), static_cast<Eigen::Index>(system.index_cl2()),
                   system.seconds_per_tau());
 }

@@ -22,6 +22,9 @@ struct LinearRoot {
 
 /// The aeroelastic roots (structure and lags) of the unstalled state matrix at `speed_m_s`,
 /// sorted by decreasing real part. The decoupled roots of the stall oscillators are left out.
+/// With pitch freeplay they are those about the static equilibrium: with the pitch stiffness
+/// of its freeplay region (none inside the gap; on a corner, Freeplay::region's side, and
+/// solve_static_equilibrium's message says it lies on the corner).
 std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s);
 
 /// The least-damped root with a frequency above `min_frequency_hz`.

@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 namespace stallflutter {
 
@@ -51,20 +53,46 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
   const Eigen::Vector2d q_lift = lu.solve(system.stall_lift_vector());
   const Eigen::Vector2d q_moment = lu.solve(system.stall_moment_vector());
   const StaticDeviation& dev = system.deviation();
-  auto residual = [&](double alpha, int region) {
-    return theta_r + theta_ref.dot(q_rigid - q_lift * dev.lift(alpha, region) -
-                                   q_moment * dev.moment(alpha, region)) - alpha;
-  };
-  const std::vector<double>& nodes = dev.nodes();
+  // Pitch freeplay moves K_22 (F(q2) - q2) e_2 to the right: q gains -q_gap d(q2), with
+  // d = F - id piecewise linear (slope -1 in the gap, 0 beyond) and q2 = alpha - theta_R (the
+  // section's Theta_ref = e_2). Its corners join dCz's nodes as breakpoints of the walk in alpha.
+  const bool freeplay = system.structure().pitch_freeplay;
+  const Freeplay& gap = system.structure().freeplay;
+  const Eigen::Vector2d q_gap =
+      freeplay ? Eigen::Vector2d(lu.solve(Eigen::Vector2d(0.0, system.stiffness()(1, 1)))) : Eigen::Vector2d::Zero();
+  auto gap_excess = [&](double alpha, int fp) { return gap.force(alpha - theta_r, fp) - (alpha - theta_r); };
+  std::vector<double> nodes = dev.nodes();
+  if (freeplay) {
+    nodes.push_back(theta_r + gap.lower);
+    nodes.push_back(theta_r + gap.upper);
+    std::sort(nodes.begin(), nodes.end());
+  }
   const int last = static_cast<int>(nodes.size());
-  int region = dev.region(theta_r);
+  // The dCz and freeplay regions of walk segment j (between nodes[j-1] and nodes[j]).
+  auto regions_of = [&](int j) {
+    const double a = last == 0 ? theta_r
+                     : j == 0  ? nodes.front() - 1.0
+                     : j == last ? nodes.back() + 1.0
+                                 : 0.5 * (nodes[j - 1] + nodes[j]);
+    return std::pair{dev.region(a), gap.region(a - theta_r)};
+  };
+  auto q_at = [&](double alpha, int j) {
+    const auto [r, fp] = regions_of(j);
+    Eigen::Vector2d q = q_rigid - q_lift * dev.lift(alpha, r) - q_moment * dev.moment(alpha, r);
+    if (freeplay) q -= q_gap * gap_excess(alpha, fp);
+    return q;
+  };
+  auto residual = [&](double alpha, int j) { return theta_r + theta_ref.dot(q_at(alpha, j)) - alpha; };
+  int region = static_cast<int>(std::upper_bound(nodes.begin(), nodes.end(), theta_r) - nodes.begin());
   const double f0 = residual(theta_r, region);
   const int direction = f0 >= 0.0 ? 1 : -1;
   double alpha = theta_r;
   for (;;) {
     // The branch is linear: f(a) = f(alpha) + slope (a - alpha).
     const double f = residual(alpha, region);
-    const double slope = -1.0 - theta_ref.dot(q_lift * dev.lift_slope(region) + q_moment * dev.moment_slope(region));
+    const auto [r, fp] = regions_of(region);
+    double slope = -1.0 - theta_ref.dot(q_lift * dev.lift_slope(r) + q_moment * dev.moment_slope(r));
+    if (freeplay) slope -= theta_ref.dot(q_gap) * (Freeplay::slope(fp) - 1.0);
     const double bound_in_direction = direction > 0 ? (region < last ? nodes[region] : alpha_max)
                                                     : (region > 0 ? nodes[region - 1] : -alpha_max);
     const double end = direction > 0 ? std::min(bound_in_direction, alpha_max)
@@ -76,6 +104,9 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
         break;
       }
     } else if (f == 0.0) {
+      // f vanishes on the whole segment (a free pitch in the gap with no aerodynamic pitch
+      // stiffness): every alpha there is an equilibrium; the walk keeps the one it reached.
+      result.neutral_segment = true;
       break;
     }
     const bool at_limit = std::abs(end) >= alpha_max;
@@ -93,7 +124,7 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
   }
   result.termination = StaticEquilibriumTermination::kFound;
   result.alpha_reference = alpha;
-  result.q = q_rigid - q_lift * dev.lift(alpha, region) - q_moment * dev.moment(alpha, region);
+  result.q = q_at(alpha, region);
   if (system.structure().nonlinear_stiffness) {
     // A polynomial spring: damped Newton on q from the linear spring's equilibrium, on
     //   F(q) = (K - A_s) q + (b/U)^2 f_nl(q) - g theta_R + h_L dCL(alpha) + h_M dCM(alpha),
@@ -104,7 +135,8 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
     problem.residual = [&](const Eigen::VectorXd& q, Eigen::VectorXd& f) {
       const double a = alpha_of(q);
       const int reg = dev.region(a);
-      f = s * q + bu2 * system.structure().nonlinear_restoring_omega(q.head<2>()) -
+      f = s * q + bu2 * system.structure().nonlinear_restoring_omega(q.head<2>()) +
+          (freeplay ? system.stiffness()(1, 1) * (gap.force(q[1]) - q[1]) : 0.0) * Eigen::Vector2d::UnitY() -
           system.static_aero_forcing() * theta_r + system.stall_lift_vector() * dev.lift(a, reg) +
           system.stall_moment_vector() * dev.moment(a, reg);
       return true;
@@ -113,6 +145,7 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
       const int reg = dev.region(alpha_of(q));
       j = s;
       j.diagonal() += bu2 * system.structure().nonlinear_restoring_slope_omega(q.head<2>());
+      if (freeplay) j(1, 1) += system.stiffness()(1, 1) * (Freeplay::slope(gap.region(q[1])) - 1.0);
       j += (system.stall_lift_vector() * dev.lift_slope(reg) + system.stall_moment_vector() * dev.moment_slope(reg)) *
            theta_ref.transpose();
       return true;
@@ -133,6 +166,12 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
     result.alpha_reference = alpha;
   }
   result.stalled = std::abs(alpha) > dev.stall_angle();
+  if (freeplay) {
+    const double theta = result.q[1];
+    result.freeplay_region = gap.region(theta);
+    // A corner to rounding: F has no derivative there, and the linearisation is one-sided.
+    result.on_freeplay_corner = gap.on_corner(theta, 1e-12 * std::max(1.0, std::abs(theta)));
+  }
   // The walk starts at the root angle, so this happens only when that is past the bound.
   if (std::abs(alpha) > alpha_max) {
     result.termination = StaticEquilibriumTermination::kBeyondAlphaLimit;
@@ -143,6 +182,15 @@ StaticEquilibrium solve_static_equilibrium(const AeroelasticSystem& system, doub
   }
   result.message = fmt::format("alpha_ref = {:.6g} deg at {:.6g} m/s ({})", alpha * kDegPerRad, system.speed_m_s(),
                                result.stalled ? "stalled" : "below the stall angle");
+  if (freeplay) {
+    static constexpr const char* kWhere[] = {"below the freeplay gap", "inside the freeplay gap",
+                                             "above the freeplay gap"};
+    result.message += fmt::format(", pitch {:.6g} deg {}{}", result.q[1] * kDegPerRad,
+                                  result.on_freeplay_corner ? "on a corner of the freeplay gap (F has no derivative "
+                                                              "there: a linearisation is one-sided)"
+                                                            : kWhere[result.freeplay_region],
+                                  result.neutral_segment ? " (neutral: any pitch in the gap is an equilibrium)" : "");
+  }
   return result;
 }
 

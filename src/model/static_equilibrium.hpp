@@ -10,6 +10,9 @@
 /// branch, starting from the rigid incidence and moving the way the twist pushes. With a
 /// polynomial spring (StructuralModel::nonlinear_stiffness) that solution starts a damped Newton
 /// iteration on q with the term (b/U)^2 f_nl(q) added on the left (docs/model.md, section 6).
+/// Pitch freeplay adds K_22 (F(q2) - q2), piecewise linear in q2 = alpha_ref - theta_R: its two
+/// corners become breakpoints of the same walk, so that the solution's freeplay region is the
+/// one its equations were solved in (the equilibrium says which, and whether on a corner).
 
 #include <Eigen/Dense>
 #include <string>
@@ -37,6 +40,13 @@ struct StaticEquilibrium {
   Eigen::Vector2d q = Eigen::Vector2d::Zero();  ///< if found()
   double alpha_reference = 0.0; ///< rad
   bool stalled = false;         ///< alpha_reference beyond the stall angle
+  /// Pitch freeplay only: the region of the equilibrium's pitch q2 (0 below the gap, 1 inside,
+  /// 2 above: Freeplay::region), whether it lies on a corner (to 1e-12 relative), and whether
+  /// the residual vanishes on a whole segment (free pitch in the gap with no aerodynamic pitch
+  /// stiffness: the equilibrium is not unique, the one nearest the rigid incidence is given).
+  int freeplay_region = 1;
+  bool on_freeplay_corner = false;
+  bool neutral_segment = false;
 
   [[nodiscard]] bool found() const { return termination == StaticEquilibriumTermination::kFound; }
   [[nodiscard]] std::string BriefReport() const;  ///< one line: termination and message
