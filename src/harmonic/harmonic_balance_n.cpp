@@ -216,6 +216,19 @@ void HarmonicBalanceN::structure_residual(const V& v, const T& omega, const T& b
       r.segment(i * w, w) += (s.stiffness_omega(i, i) * b_over_u * b_over_u) * (basis<T>(3) * f);
     }
   }
+  // Pitch freeplay by AFT: K_22 (b/U)^2 (F(x) - x), x = E0 q2, on each sample's region (taken
+  // from the real part, F linear on it: exact for the complex step). F has corners, so its
+  // coefficients decay only algebraically in N (docs/model.md); the trapezoid projection of a
+  // kink is O(M^-2) accurate, far below that truncation at the default M = 128 N.
+  if (s.pitch_freeplay) {
+    const Vector<T> x = basis<T>(0) * q2;
+    Vector<T> f(x.size());
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      const int region = s.freeplay.region(real_part(x[j]));
+      f[j] = T(Freeplay::slope(region) - 1.0) * x[j] + T(s.freeplay.offset(region));
+    }
+    r.segment(w, w) += (s.stiffness_omega(1, 1) * b_over_u * b_over_u) * (basis<T>(3) * f);
+  }
 }
 
 template <class T>
@@ -372,6 +385,15 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
                                     (2.0 * c2 * x.array() + 3.0 * c3 * x.array().square()).matrix();
       jac.block(i * w, i * w, w, w) += multiplication_operator(products_ * slope);
     }
+  }
+  // Freeplay: the pointwise slope of K_22 (b/U)^2 (F(x) - x) is -K_22 (b/U)^2 in the gap, 0 beyond.
+  if (s.pitch_freeplay) {
+    const Eigen::VectorXd x = e0_ * q2;
+    Eigen::VectorXd slope(x.size());
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      slope[j] = s.stiffness_omega(1, 1) * b_over_u * b_over_u * (Freeplay::slope(s.freeplay.region(x[j])) - 1.0);
+    }
+    jac.block(w, w, w, w) += multiplication_operator(products_ * slope);
   }
 
   // Stall parts: R_j = Cz2'' + r1 Cz2' + r2 (Cz2 + dCz) + r3 s alpha', sampled and projected.

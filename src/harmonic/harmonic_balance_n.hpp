@@ -12,7 +12,13 @@
 ///    Z(n omega) Q_n = int H CL2_n + 2 int Theta CM2_n (+ the root-angle load at n = 0);
 ///  - stall parts, by AFT: R(psi_j) = Cz2'' + r1 Cz2' + r2 (Cz2 + dCz) + r3 dCz' at M uniform
 ///    samples, with r1, r2, r3 at the instantaneous dCz(alpha_ref(psi_j)) (or, `frozen`, at its
-///    cycle mean: the report's approximation), projected back onto the N harmonics.
+///    cycle mean: the report's approximation), projected back onto the N harmonics;
+///  - the restoring-force terms beyond the linear spring (polynomial springs, pitch freeplay's
+///    K_22 (F(q2) - q2) on each sample's side of the gap), by AFT in the structure rows. A
+///    polynomial is resolved exactly by M >= 3N + 1 samples (spectral convergence in N);
+///    freeplay's corners make F'' a jump, so its harmonics decay like n^-2 and HB-N converges
+///    algebraically in N, and its sampling error is O(M^-2): keep the default M = 128 N (or
+///    larger), not the 3N + 1 a polynomial needs.
 /// The Jacobian is exact (analytic through the AFT; the branch of dCz at each sample is that of
 /// the current iterate, so it is the derivative of the discrete equations). Newton is
 /// solve_damped_newton with partial-pivoting LU and up to 30 step halvings.
