@@ -133,10 +133,11 @@ struct FloquetResult {
 FloquetResult classify_multipliers(const Eigen::MatrixXd& monodromy_matrix, double stability_tolerance);
 
 /// Floquet multipliers of the periodic orbit of `system` through y0 (a state on the cycle, e.g.
-/// LimitCycle::samples.state_at_tau0) with period period_tau. The region of the static deviation
-/// is set from y0 here (system.deviation().region(alpha_reference(start_tau, y0))); the switching
-/// surfaces are the node events kEventNodeBelow / kEventNodeAbove (the others are ignored), with
-/// the gradient of alpha_ref, which is linear in y. The system must be autonomous over the period
+/// LimitCycle::samples.state_at_tau0) with period period_tau. The regions of the static deviation
+/// (and of pitch freeplay) are set from y0 here (AeroelasticSystem::set_regions_from_state); the
+/// switching surfaces are the node events kEventNodeBelow / kEventNodeAbove, with the gradient of
+/// alpha_ref, which is linear in y, and with freeplay its corner events (gradient e_{q2}; the field
+/// is continuous there, so their saltation is the identity); the others are ignored. The system must be autonomous over the period
 /// (no gust acting). On return the system's region is the one at the end of the period.
 FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double> y0, double period_tau,
                                   const FloquetOptions& options = {});
