@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 
 #include "case_file.hpp"
+#include "conservative_pitch_cycle.hpp"
 #include "harmonic/harmonic_balance_n.hpp"
 #include "model/aeroelastic_system.hpp"
 #include "model/freeplay.hpp"
@@ -97,51 +98,6 @@ TEST(Freeplay, TheTimeDomainPeriodIsTheClosedFormOnEveryBackend) {
   }
 }
 
-// HB-N on the conservative freeplay oscillator, the family of cycles fixed by holding the first
-// sine harmonic b1 of theta and dropping the pitch cos-1 equation (as for the Duffing backbone in
-// rig_structure_test.cpp). Returns (reduced frequency, amplitude at psi = pi/2).
-std::pair<double, double> hbn_freeplay_cycle(const ModelDefinition& d, double speed, int harmonics, double b1,
-                                             double omega_guess) {
-  HbnOptions options;
-  options.harmonics = harmonics;
-  const HarmonicBalanceN hb(d, speed, options);
-  EXPECT_TRUE(hb.valid(nullptr));
-  const Eigen::Index w = 2 * harmonics + 1;
-  HbnSolution x;
-  x.harmonics = harmonics;
-  x.omega = omega_guess;
-  x.q1 = x.q2 = x.cl2 = x.cm2 = FourierCoefficients::Zero(w);
-  x.q2[2] = b1;
-  Eigen::VectorXd v = hb.pack_unknowns(x);
-  const Eigen::Index fixed = w + 2, dropped = w + 1, m = v.size();
-  auto reduce_rows = [&](const Eigen::MatrixXd& a) {
-    Eigen::MatrixXd r(m - 1, a.cols());
-    r << a.topRows(dropped), a.bottomRows(m - dropped - 1);
-    return r;
-  };
-  double norm = 1.0;
-  for (int it = 0; it < 40 && norm > 1e-14; ++it) {
-    Eigen::VectorXd y(m + 1);
-    y << v, speed;
-    Eigen::VectorXd f;
-    Eigen::MatrixXd j;
-    hb.residual_with_speed(y, f, &j);
-    Eigen::MatrixXd jr = reduce_rows(j.leftCols(m));
-    Eigen::MatrixXd jc(m - 1, m - 1);
-    jc << jr.leftCols(fixed), jr.rightCols(m - fixed - 1);
-    const Eigen::VectorXd fr = reduce_rows(f);
-    norm = fr.cwiseAbs().maxCoeff();
-    const Eigen::VectorXd dz = jc.fullPivLu().solve(-fr);
-    v.head(fixed) += dz.head(fixed);
-    v.tail(m - fixed - 1) += dz.tail(m - fixed - 1);
-  }
-  EXPECT_LT(norm, 1e-12) << "N = " << harmonics;
-  const HbnSolution s = hb.unpack_unknowns(v);
-  double amplitude = 0.0;  // theta at psi = pi/2: sum of (-1)^((n-1)/2) b_n over odd n
-  for (int n = 1; n <= harmonics; n += 2) amplitude += ((n / 2) % 2 == 0 ? 1.0 : -1.0) * s.q2[2 * n];
-  return {s.omega, amplitude};
-}
-
 TEST(Freeplay, HarmonicBalanceConvergesAlgebraicallyToTheClosedFormPeriod) {
   // F has corners, so theta'' (= -w^2 F) has kinks and the harmonics of theta fall like n^-4
   // only: the error of HB-N falls algebraically in N, not spectrally as for the smooth Duffing
@@ -151,7 +107,15 @@ TEST(Freeplay, HarmonicBalanceConvergesAlgebraicallyToTheClosedFormPeriod) {
   const ModelDefinition d = freeplay_oscillator(gap);
   std::vector<double> errors;
   for (const int n : {5, 10, 20, 40}) {
-    const auto [omega, amplitude] = hbn_freeplay_cycle(d, speed, n, 0.05, omega_alpha * b / speed);
+    // The family of cycles through b1 = 0.05 (testing::solve_conservative_pitch_cycle).
+    HbnOptions options;
+    options.harmonics = n;
+    const HarmonicBalanceN hb(d, speed, options);
+    ASSERT_TRUE(hb.valid(nullptr));
+    const testing::ConservativePitchCycle c =
+        testing::solve_conservative_pitch_cycle(hb, n, 0.05, omega_alpha * b / speed, speed, 40);
+    ASSERT_LT(c.residual, 1e-12) << "N = " << n;
+    const double omega = c.solution.omega, amplitude = c.amplitude;
     const double exact = 2.0 * kPi / freeplay_period(omega_alpha, gap, amplitude) * b / speed;
     errors.push_back(std::abs(omega - exact) / exact);
   }

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "case_file.hpp"
+#include "conservative_pitch_cycle.hpp"
 #include "harmonic/harmonic_balance_n.hpp"
 #include "model/aeroelastic_system.hpp"
 #include "model/lag_model.hpp"
@@ -189,39 +190,11 @@ TEST(RigStructure, HarmonicBalanceFollowsTheDuffingBackbone) {
   const HarmonicBalanceN hb(d, speed, options);
   ASSERT_TRUE(hb.valid(nullptr));
   for (const double b1 : {0.01, 0.1, 0.2}) {
-    HbnSolution x;
-    x.harmonics = 9;
-    x.omega = omega_alpha * b / speed;
-    x.q1 = x.q2 = x.cl2 = x.cm2 = FourierCoefficients::Zero(19);
-    x.q2[2] = b1;
-    Eigen::VectorXd v = hb.pack_unknowns(x);
-    const Eigen::Index w = 19, fixed = w + 2, dropped = w + 1, m = v.size();
-    auto reduce_rows = [&](const Eigen::MatrixXd& a) {
-      Eigen::MatrixXd r(m - 1, a.cols());
-      r << a.topRows(dropped), a.bottomRows(m - dropped - 1);
-      return r;
-    };
-    double norm = 1.0;
-    for (int it = 0; it < 30 && norm > 1e-14; ++it) {
-      Eigen::VectorXd y(m + 1);
-      y << v, speed;
-      Eigen::VectorXd f;
-      Eigen::MatrixXd j;
-      hb.residual_with_speed(y, f, &j);
-      Eigen::MatrixXd jr = reduce_rows(j.leftCols(m));
-      Eigen::MatrixXd jc(m - 1, m - 1);
-      jc << jr.leftCols(fixed), jr.rightCols(m - fixed - 1);
-      const Eigen::VectorXd fr = reduce_rows(f);
-      norm = fr.cwiseAbs().maxCoeff();
-      const Eigen::VectorXd dz = jc.fullPivLu().solve(-fr);
-      v.head(fixed) += dz.head(fixed);
-      v.tail(m - fixed - 1) += dz.tail(m - fixed - 1);
-    }
-    ASSERT_LT(norm, 1e-12) << "b1 = " << b1;
-    const HbnSolution s = hb.unpack_unknowns(v);
-    // Amplitude: theta at psi = pi/2 (the odd series' maximum), sum of (-1)^(n-1)/2 b_n, odd n.
-    double amplitude = 0.0;
-    for (int n = 1; n <= 9; n += 2) amplitude += ((n / 2) % 2 == 0 ? 1.0 : -1.0) * s.q2[2 * n];
+    const testing::ConservativePitchCycle c =
+        testing::solve_conservative_pitch_cycle(hb, 9, b1, omega_alpha * b / speed, speed, 30);
+    ASSERT_LT(c.residual, 1e-12) << "b1 = " << b1;
+    const HbnSolution& s = c.solution;
+    const double amplitude = c.amplitude;
     const double exact_omega = 2.0 * kPi / duffing_period(omega_alpha, c3, amplitude) * b / speed;
     EXPECT_NEAR(s.omega, exact_omega, 1e-9 * exact_omega) << "b1 = " << b1;
     if (b1 == 0.01) {
