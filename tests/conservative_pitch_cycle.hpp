@@ -1,14 +1,45 @@
 #pragma once
-// HB-N on a conservative pitch oscillator (no aerodynamic load, plunge decoupled, no damping):
-// the family of cycles is fixed by holding the first sine harmonic b1 of theta and dropping the
+// A conservative pitch oscillator: a typical section with no aerodynamic load at all (every
+// ONERA coefficient zero), no static unbalance (plunge decoupled), no damping, omega_alpha = 10
+// rad/s, b = 1 m; its time-domain run from theta(0) = A at rest; and HB-N on it: the family of cycles is fixed by holding the first sine harmonic b1 of theta and dropping the
 // pitch cos-1 equation (identically zero for an odd solution); Newton on the rest with the
 // analytic Jacobian. Shared by the Duffing (rig_structure_test.cpp) and freeplay tests.
 
 #include <Eigen/Dense>
 
 #include "harmonic/harmonic_balance_n.hpp"
+#include "model/model_definition.hpp"
+#include "simulation/time_simulation.hpp"
 
 namespace stallflutter::testing {
+
+inline ModelDefinition conservative_pitch_section() {
+  ModelDefinition d;
+  d.chord_m = 2.0;  // b = 1 m
+  d.structure.kind = StructureKind::kTypicalSection;
+  d.structure.section = TypicalSection{-0.5, 0.0, 0.5, 0.3, 100.0, 10.0, 0.0, 0.0};
+  d.aero.lift = {0.0, 0.0, 0.0, 0.0};
+  d.aero.moment = {0.0, 0.0, 0.0, 0.0};
+  d.aero.lag = LagKind::kJones;
+  d.aero.polar.kind = PolarDefinition::Kind::kLinear;
+  return d;
+}
+
+/// The run from theta(0) = amplitude at rest (so the amplitude is exactly that) at 10 m/s, 20 s,
+/// to 1e-10 relative, the Poincare section on q2.
+inline SimulationSummary simulate_conservative_pitch(const ModelDefinition& d, IntegratorKind kind, double amplitude) {
+  SimulationOptions o;
+  o.integrator = kind;
+  o.duration_s = 20.0;
+  o.start_from_equilibrium = false;
+  o.section_mode = 1;
+  o.cvode.tolerances.relative = 1e-10;
+  o.cvode.tolerances.absolute = 1e-12;
+  o.alpha_limit_rad = 1.0;
+  Disturbance dist;
+  dist.q << 0.0, amplitude;
+  return simulate(d, 10.0, dist, o);
+}
 
 struct ConservativePitchCycle {
   HbnSolution solution;

@@ -36,15 +36,8 @@ Case freeplay_case() {
 // so nothing is neglected), no static unbalance (plunge decoupled), no damping:
 // theta'' + w^2 F(theta) = 0 with a gap `gap` centred at zero.
 ModelDefinition freeplay_oscillator(double gap_rad) {
-  ModelDefinition d;
-  d.chord_m = 2.0;  // b = 1 m
-  d.structure.kind = StructureKind::kTypicalSection;
-  d.structure.section = TypicalSection{-0.5, 0.0, 0.5, 0.3, 100.0, 10.0, 0.0, 0.0};
+  ModelDefinition d = testing::conservative_pitch_section();
   d.structure.section.pitch_freeplay_gap_rad = gap_rad;
-  d.aero.lift = {0.0, 0.0, 0.0, 0.0};
-  d.aero.moment = {0.0, 0.0, 0.0, 0.0};
-  d.aero.lag = LagKind::kJones;
-  d.aero.polar.kind = PolarDefinition::Kind::kLinear;
   return d;
 }
 
@@ -80,17 +73,7 @@ TEST(Freeplay, TheTimeDomainPeriodIsTheClosedFormOnEveryBackend) {
   const ModelDefinition d = freeplay_oscillator(gap);
   for (const IntegratorKind kind : {IntegratorKind::kCvode, IntegratorKind::kDopri5, IntegratorKind::kFehlberg78}) {
     SCOPED_TRACE(to_string(kind));
-    SimulationOptions o;
-    o.integrator = kind;
-    o.duration_s = 20.0;
-    o.start_from_equilibrium = false;
-    o.section_mode = 1;
-    o.cvode.tolerances.relative = 1e-10;
-    o.cvode.tolerances.absolute = 1e-12;
-    o.alpha_limit_rad = 1.0;
-    Disturbance dist;
-    dist.q << 0.0, amplitude;
-    const SimulationSummary s = simulate(d, 10.0, dist, o);
+    const SimulationSummary s = testing::simulate_conservative_pitch(d, kind, amplitude);
     ASSERT_EQ(s.outcome, Outcome::kLimitCycle) << s.BriefReport();
     const double period = freeplay_period(omega, gap, amplitude);
     EXPECT_NEAR(s.cycle.period_s, period, 1e-6 * period);
