@@ -52,4 +52,22 @@ TEST_F(RigCliTest, HbnAndTheTimeDomainAgreeOnTheRigsCubicSpringCycle) {
   EXPECT_TRUE(j["hb_report"].is_null());  // HB-1 does not model the spring: left out
 }
 
+TEST_F(RigCliTest, PitchFreeplayIsRefusedWhereItCannotBeAndCrosscheckedWhereItCan) {
+  run_failing({"linear", shipped_case("freeplay-section.toml"), "--set",
+               "structure.typical_section.pitch_freeplay_gap_deg=-1"},
+              2, "structure.typical_section.pitch_freeplay_gap_deg = -1: must be >= 0 (deg)");
+  run_failing({"hb", shipped_case("freeplay-section.toml"), "--set", "aero.polar.kind=break_point", "--amplitude",
+               "0.03"},
+              2, "pitch freeplay");
+  // The freeplay cycle at 5 m/s: HB-8 against the settled time domain. Freeplay's corners make
+  // HB-N converge algebraically (tests/freeplay_test.cpp: 7e-5 in the frequency at N = 5 and 9e-6
+  // at N = 10 on the free oscillator), so 2e-4 relative allows N = 8 with the aerodynamics' coupling.
+  const nlohmann::json j = run_json({"crosscheck", shipped_case("freeplay-section.toml")});
+  ASSERT_TRUE(j["td"]["available"].get<bool>());
+  ASSERT_TRUE(j["hb"]["available"].get<bool>());
+  const double f_td = j["td"]["frequency_hz"].get<double>(), f_hb = j["hb"]["frequency_hz"].get<double>();
+  EXPECT_NEAR(f_hb, f_td, 2e-4 * f_td);
+  EXPECT_TRUE(j["hb_report"].is_null());
+}
+
 }  // namespace
