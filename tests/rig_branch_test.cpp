@@ -6,11 +6,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <vector>
 #include <string>
 
 #include "case_file.hpp"
 #include "harmonic/harmonic_balance_n.hpp"
 #include "harmonic/hbn_at_amplitude.hpp"
+#include "model/aeroelastic_system.hpp"
+#include "model/static_equilibrium.hpp"
 #include "model/linear_stability.hpp"
 #include "simulation/time_simulation.hpp"
 #include "studies/bifurcation_study.hpp"
@@ -145,6 +149,40 @@ TEST(RigBranch, TheBranchFromTheHopfPointIsUnstableDownToItsFoldAndStableBeyondA
   const double w = (16.0 - lo->speed_m_s) / (hi->speed_m_s - lo->speed_m_s);
   const double branch_q2 = lo->q2_amplitude + w * (hi->q2_amplitude - lo->q2_amplitude);
   EXPECT_NEAR(settled.cycle.q2.first_harmonic, branch_q2, 1e-4 * branch_q2 + 1e-5);
+}
+
+TEST(RigBranch, AboutATwistedEquilibriumTheLinearisationIsTheRightHandSidesJacobian) {
+  // Model 1 with its elastic axis moved aft of the quarter chord (a_h = -0.3; at -0.5 the lift
+  // has no arm) at 3 deg root angle and 15 m/s: the lift twists the section nose up, and the
+  // quadratic + cubic pitch spring's tangent stiffness there, K (1 + 2 c2 q0 + 3 c3 q0^2),
+  // differs from K. The assembled matrix about the equilibrium against central differences of
+  // the right-hand side (polynomial of degree 3 in the state: the error is h^2 times its third
+  // derivative, ~1e-12 with h = 1e-6): 1e-7 absolute on entries of order 1.
+  Case c = bristol(1);
+  c.model.root_angle_rad = 3.0 * std::numbers::pi / 180.0;
+  ASSERT_TRUE(c.model.structure.section_si.has_value());
+  c.model.structure.section_si->elastic_axis_a_h = -0.3;
+  AeroelasticSystem system(c.model, 15.0);
+  const StaticEquilibrium eq = solve_static_equilibrium(system, 0.5 * std::numbers::pi);
+  ASSERT_TRUE(eq.found()) << eq.message;
+  ASSERT_GT(std::abs(eq.q[1]), 1e-3) << "the section must twist for the test to mean anything";
+  const std::vector<double> y0 = system.steady_state(eq.q);
+  const std::size_t n = y0.size(), rows = system.index_cl2();
+  Eigen::MatrixXd fd(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(n));
+  std::vector<double> y = y0, fp(n), fm(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double h = 1e-6;
+    y[j] = y0[j] + h;
+    system.rhs(0.0, y, fp);
+    y[j] = y0[j] - h;
+    system.rhs(0.0, y, fm);
+    y[j] = y0[j];
+    for (std::size_t i = 0; i < rows; ++i) fd(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = (fp[i] - fm[i]) / (2.0 * h);
+  }
+  const Eigen::MatrixXd about = linear_state_matrix_about_equilibrium(system).topRows(static_cast<Eigen::Index>(rows));
+  EXPECT_LT((about - fd).cwiseAbs().maxCoeff(), 1e-7);
+  // The linearisation about zero misses the tangent stiffness by far more than that.
+  EXPECT_GT((system.linear_state_matrix().topRows(static_cast<Eigen::Index>(rows)) - fd).cwiseAbs().maxCoeff(), 1e-3);
 }
 
 }  // namespace

@@ -102,16 +102,17 @@ HbnResult solve_hbn_from_hopf_point(const ModelDefinition& definition, double lo
                                     double q2_amplitude, const HbnOptions& options) {
   const FlutterSearch flutter = find_flutter_speed(definition, low_m_s, high_m_s, {.samples = 400});
   if (!flutter.found()) return refused(HbTermination::kInvalidInput, "no linear flutter point: " + flutter.message);
-  const AeroelasticSystem at(definition, flutter.speed_m_s);
+  AeroelasticSystem at(definition, flutter.speed_m_s);
   const StaticEquilibrium eq = solve_static_equilibrium(at, 0.5 * std::numbers::pi);
   if (!eq.found()) {
     return refused(HbTermination::kInvalidInput,
                    fmt::format("no static equilibrium at the flutter speed {:.6g} m/s: {}", flutter.speed_m_s, eq.message));
   }
-  // The flutter mode: the structure and lag block of the linear state matrix (the stall
-  // oscillators are undriven about an unstalled equilibrium), its root nearest i omega_H.
+  // The flutter mode: the structure and lag block of the state matrix about the equilibrium as
+  // find_flutter_speed takes it (the stall oscillators are undriven about an unstalled
+  // equilibrium), its root nearest i omega_H.
   const auto n = static_cast<Eigen::Index>(at.index_cl2());
-  const Eigen::EigenSolver<Eigen::MatrixXd> eig(at.linear_state_matrix().topLeftCorner(n, n));
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(linear_state_matrix_about_equilibrium(at).topLeftCorner(n, n));
   const double omega_tau = 2.0 * std::numbers::pi * flutter.frequency_hz * at.seconds_per_tau();
   const std::complex<double> target(0.0, omega_tau);
   Eigen::Index best = 0;

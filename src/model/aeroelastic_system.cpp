@@ -268,4 +268,16 @@ Eigen::MatrixXd AeroelasticSystem::linear_state_matrix() const {
   return a;
 }
 
+Eigen::MatrixXd AeroelasticSystem::linear_state_matrix(const Eigen::Vector2d& q0) const {
+  Eigen::MatrixXd a = linear_state_matrix();
+  if (nonlinear_stiffness_) {
+    // d/dq of acc -= acc_per_restoring_ (c2 q^2 + c3 q^3): the slope 2 c2 q0 + 3 c3 q0^2 per mode.
+    const StructuralModel& st = structure_;
+    a.block<2, 2>(2, 0) -=
+        acc_per_restoring_ *
+        (2.0 * st.quadratic_stiffness + 3.0 * st.cubic_stiffness.cwiseProduct(q0)).cwiseProduct(q0).asDiagonal();
+  }
+  return a;
+}
+
 }  // namespace stallflutter

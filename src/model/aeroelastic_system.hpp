@@ -131,6 +131,9 @@ class AeroelasticSystem final : public OdeSystem {
   /// is the linearisation about q = 0 (the linear stiffness K(U)); with pitch freeplay, the
   /// pitch stiffness of the freeplay region held (set_freeplay_region: 0 inside the gap).
   [[nodiscard]] Eigen::MatrixXd linear_state_matrix() const;
+  /// The same linearised about the modal displacement q0 (an equilibrium): a polynomial spring's
+  /// tangent stiffness there, K (1 + 2 c2 q0 + 3 c3 q0^2) per mode, instead of K.
+  [[nodiscard]] Eigen::MatrixXd linear_state_matrix(const Eigen::Vector2d& q0) const;
 
   // Quantities the static and linear analyses use.
   [[nodiscard]] const Eigen::Matrix2d& stiffness() const { return stiffness_; }  ///< K(U)

@@ -51,15 +51,20 @@ FlutterSearch flutter_search(const std::function<LinearRoot(double)>& least_damp
 
 }  // namespace
 
+Eigen::MatrixXd linear_state_matrix_about_equilibrium(AeroelasticSystem& system) {
+  if (!system.pitch_freeplay() && !system.structure().nonlinear_stiffness) return system.linear_state_matrix();
+  // About the static equilibrium: the tangent stiffness of a polynomial spring there, or the
+  // pitch stiffness of the freeplay region it lies in (on a corner, Freeplay::region's side:
+  // the gap at the lower corner, the spring at the upper).
+  const StaticEquilibrium eq = solve_static_equilibrium(system, 0.5 * std::numbers::pi);
+  const Eigen::Vector2d q0 = eq.found() ? eq.q : Eigen::Vector2d::Zero();
+  if (system.pitch_freeplay()) system.set_freeplay_region(system.structure().freeplay.region(q0[1]));
+  return system.linear_state_matrix(q0);
+}
+
 std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s) {
   AeroelasticSystem system(definition, speed_m_s);
-  if (system.pitch_freeplay()) {
-    // About the static equilibrium: the pitch stiffness of the freeplay region it lies in (on a
-    // corner, Freeplay::region's side: the gap at the lower corner, the spring at the upper).
-    const StaticEquilibrium eq = solve_static_equilibrium(system, 0.5 * std::numbers::pi);
-    system.set_freeplay_region(system.structure().freeplay.region(eq.found() ? eq.q[1] : 0.0));
-  }
-  return roots_of(system.linear_state_matrix(), static_cast<Eigen::Index>(system.index_cl2()),
+  return roots_of(linear_state_matrix_about_equilibrium(system), static_cast<Eigen::Index>(system.index_cl2()),
                   system.seconds_per_tau());
 }
 

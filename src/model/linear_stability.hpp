@@ -7,11 +7,15 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "model/model_definition.hpp"
 #include "model/strip_structure.hpp"
 #include "numerics/bracketing.hpp"
 
 namespace stallflutter {
+
+class AeroelasticSystem;
 
 /// One root of the linearised system at an airspeed.
 struct LinearRoot {
@@ -22,10 +26,16 @@ struct LinearRoot {
 
 /// The aeroelastic roots (structure and lags) of the unstalled state matrix at `speed_m_s`,
 /// sorted by decreasing real part. The decoupled roots of the stall oscillators are left out.
-/// With pitch freeplay they are those about the static equilibrium: with the pitch stiffness
-/// of its freeplay region (none inside the gap; on a corner, Freeplay::region's side, and
-/// solve_static_equilibrium's message says it lies on the corner).
+/// With a structural nonlinearity they are those about the static equilibrium: a polynomial
+/// spring's tangent stiffness there (a root angle twists the section), pitch freeplay's
+/// stiffness of the region it lies in (none inside the gap; on a corner, Freeplay::region's
+/// side, and solve_static_equilibrium's message says it lies on the corner).
 std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s);
+
+/// The unstalled state matrix of `system` about its static equilibrium as linear_roots takes it
+/// (setting the freeplay region of `system`); without a structural nonlinearity, simply
+/// system.linear_state_matrix() (the equilibrium does not enter it).
+Eigen::MatrixXd linear_state_matrix_about_equilibrium(AeroelasticSystem& system);
 
 /// The least-damped root with a frequency above `min_frequency_hz`.
 LinearRoot least_damped_oscillatory_root(const ModelDefinition& definition, double speed_m_s,
