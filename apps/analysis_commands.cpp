@@ -188,6 +188,14 @@ int run_hb(const HbArguments& a) {
   const std::optional<Range> amplitudes = a.amplitudes.get();
   const std::optional<double> speed = a.speed.get();
   const Case c = a.input.load();
+  if (c.model.strip_theory() || !(c.model.structure.kind != StructureKind::kCantilever ||
+                                  c.model.structure.cantilever.report_structure())) {
+    throw UsageError(fmt::format("{}: the report's HB-1 is a two-mode, one-station method and does not apply to "
+                                 "strip theory (aero.spanwise = \"strip\", {} modes): HB-N (sweep --method hb, "
+                                 "crosscheck) is the harmonic balance for n modes, but it does not support strip "
+                                 "theory yet either; use simulate or linear",
+                                 c.source_path, c.strip ? c.strip->mode_count() : 2));
+  }
   require_break_point_polar(c, "the report's HB needs the break-point polar (aero.polar.kind = \"break_point\"), "
                                  "its describing functions are in closed form for it");
   if (c.model.nonlinear_structure()) {
@@ -271,6 +279,24 @@ LinearAnalysis analyse_linear(const ModelDefinition& m, const Interval& range) {
   return a;
 }
 
+/// Strip theory (n modes, N stations): the same searches on the case's StripStructure; the stall
+/// onset needs the stalled static solution of strip theory, which the library does not have yet.
+LinearAnalysis analyse_linear_strip(const Case& c, const Interval& range) {
+  const ModelDefinition& m = c.model;
+  LinearAnalysis a;
+  a.eigenvalue = FlutterPoint::from(find_flutter_speed(*c.strip, m.aero, range.low, range.high,
+                                                       {.samples = kEigenvalueSamples}));
+  a.pk = FlutterPoint::from(
+      pk_flutter(*c.strip, m.aero, range.low, range.high, {.samples = kPkSamples, .relative_tolerance = 1e-10}));
+  a.divergence_speed_m_s = divergence_speed(*c.strip, m.aero);
+  a.stall_onset.message = "not computed with strip theory yet";
+  a.semi_chord_m = m.semi_chord_m();
+  a.torsion_frequency_rad_s = m.torsion_frequency_rad_s();
+  a.strip_modes = c.strip->mode_count();
+  a.strip_stations = c.strip->station_count();
+  return a;
+}
+
 std::string flutter_text(const FlutterPoint& f, const LinearAnalysis& a) {
   if (!f.found) return "none (" + f.message + ")";
   return fmt::format("{:.6g} m/s, U/(b omega_a) = {:.6g}, {:.6g} Hz, k = {:.6g}", f.speed_m_s,
@@ -279,7 +305,11 @@ std::string flutter_text(const FlutterPoint& f, const LinearAnalysis& a) {
 }
 
 std::string linear_report(const LinearAnalysis& a, const Interval& range) {
-  std::string s = fmt::format("Speed range       {:.6g} to {:.6g} m/s\n", range.low, range.high);
+  std::string s;
+  if (a.strip_modes > 0) {
+    s += fmt::format("Strip theory      {} modes, {} Gauss-Legendre stations\n", a.strip_modes, a.strip_stations);
+  }
+  s += fmt::format("Speed range       {:.6g} to {:.6g} m/s\n", range.low, range.high);
   s += fmt::format("Flutter           {}\n", flutter_text(a.eigenvalue, a));
   s += fmt::format("p-k flutter       {}\n", flutter_text(a.pk, a));
   s += fmt::format("Divergence        {}\n",
@@ -300,7 +330,7 @@ int run_linear(const LinearArguments& a) {
   if (!range) range = Interval{0.02 * ub, 40.0 * ub};
   check_speeds(c, fmt::format("--speed-range {}:{}", range->low, range->high), {range->low, range->high});
 
-  const LinearAnalysis analysis = analyse_linear(c.model, *range);
+  const LinearAnalysis analysis = c.strip ? analyse_linear_strip(c, *range) : analyse_linear(c.model, *range);
   if (a.json) {
     print_json(linear_stability_json(analysis));
   } else {

@@ -2,6 +2,8 @@
 
 #include "case_table.hpp"
 #include "csv_text.hpp"
+#include "modal_file.hpp"
+#include "model/cantilever_structure.hpp"
 #include "numerics/angles.hpp"
 
 #include <fmt/format.h>
@@ -135,6 +137,10 @@ struct Draft {
   Case c;
   std::optional<std::string> table_file;  // aero.polar.table_file, relative to the case file
   TypicalSectionSi si;  // the SI keys of [structure.typical_section], if any is given
+  // The cantilever's alternative forms, resolved into CantileverWing once all keys are known.
+  std::optional<double> elastic_axis_percent_chord, mass_centre_percent_chord;
+  std::optional<double> bending_stiffness_n_m2, torsion_stiffness_n_m2;
+  std::optional<std::string> modal_file;  // structure.modal.file, relative to the case file
 };
 
 /// A finite number (integers accepted) in `range`, stored times `to_si`.
@@ -200,10 +206,11 @@ const std::vector<KeySpec>& schema() {
       number("geometry.chord_m", kFinite, "m", TO(model.chord_m)),
       angle("geometry.root_angle_deg", kFinite, TO(model.root_angle_rad)),
 
-      choice("structure.kind", {"cantilever", "typical_section"},
+      choice("structure.kind", {"cantilever", "typical_section", "modal"},
              [](Draft& d, std::size_t i) {
-               d.c.model.structure.kind =
-                   i == 0 ? StructureKind::kCantilever : StructureKind::kTypicalSection;
+               d.c.model.structure.kind = i == 0   ? StructureKind::kCantilever
+                                          : i == 1 ? StructureKind::kTypicalSection
+                                                   : StructureKind::kModal;
              }),
       number("structure.cantilever.span_m", kFinite, "m", TO(model.structure.cantilever.span_m)),
       number("structure.cantilever.mass_per_length_kg_m", kFinite, "kg/m",
@@ -224,6 +231,25 @@ const std::vector<KeySpec>& schema() {
              TO(model.structure.cantilever.reference_phi_h)),
       number("structure.cantilever.reference_phi_a", kFinite, "",
              TO(model.structure.cantilever.reference_phi_a)),
+      // The n-mode Rayleigh-Ritz wing (strip theory only; check_consistency, resolve_cantilever).
+      integer("structure.cantilever.bending_modes", 0, TO(model.structure.cantilever.bending_modes)),
+      integer("structure.cantilever.torsion_modes", 0, TO(model.structure.cantilever.torsion_modes)),
+      number("structure.cantilever.elastic_axis_a_h", kFinite, "semi-chords",
+             TO(model.structure.cantilever.elastic_axis_a_h)),
+      number("structure.cantilever.mass_axis_x_alpha", kFinite, "semi-chords",
+             TO(model.structure.cantilever.mass_axis_x_alpha)),
+      number("structure.cantilever.elastic_axis_percent_chord", kFinite, "% chord from the leading edge",
+             [](Draft& d, double v) { d.elastic_axis_percent_chord = v; }),
+      number("structure.cantilever.mass_centre_percent_chord", kFinite, "% chord from the leading edge",
+             [](Draft& d, double v) { d.mass_centre_percent_chord = v; }),
+      number("structure.cantilever.bending_stiffness_n_m2", kPositive, "N m^2",
+             [](Draft& d, double v) { d.bending_stiffness_n_m2 = v; }),
+      number("structure.cantilever.torsion_stiffness_n_m2", kPositive, "N m^2",
+             [](Draft& d, double v) { d.torsion_stiffness_n_m2 = v; }),
+
+      text("structure.modal.file", [](Draft& d, std::string v) { d.modal_file = std::move(v); }),
+      number("structure.modal.elastic_axis_a_h", kFinite, "semi-chords",
+             TO(model.structure.modal.elastic_axis_a_h)),
 
       // Shared by the nondimensional and the SI forms: stored in both.
       number("structure.typical_section.elastic_axis_a_h", kFinite, "semi-chords",
@@ -268,6 +294,13 @@ const std::vector<KeySpec>& schema() {
       number("structure.typical_section.plunge_damping_n_s_m", kFinite, "N s/m", TO_SI(plunge_damping_n_s_m)),
       number("structure.typical_section.pitch_damping_n_m_s_rad", kFinite, "N m s/rad",
              TO_SI(pitch_damping_n_m_s_rad)),
+
+      choice("aero.spanwise", {"reference_station", "strip"},
+             [](Draft& d, std::size_t i) {
+               d.c.model.aero.spanwise = i == 0 ? SpanwiseKind::kReferenceStation : SpanwiseKind::kStrip;
+             }),
+      integer("aero.strip_stations", 1, TO(model.aero.strip_stations)),
+      number("aero.strip_monitor_xi", kFinite, "fraction of the span", TO(model.aero.strip_monitor_xi)),
 
       number("aero.lift.s1", kFinite, "", TO(model.aero.lift.s1)),
       number("aero.lift.s2", kFinite, "", TO(model.aero.lift.s2)),
@@ -388,6 +421,12 @@ struct Applicability {
 constexpr Applicability kApplicability[] = {
     {"structure.cantilever", "structure.kind", "cantilever"},
     {"structure.typical_section", "structure.kind", "typical_section"},
+    {"structure.modal", "structure.kind", "modal"},
+    {"structure.cantilever.reference_station", "aero.spanwise", "reference_station"},
+    {"structure.cantilever.reference_phi_h", "aero.spanwise", "reference_station"},
+    {"structure.cantilever.reference_phi_a", "aero.spanwise", "reference_station"},
+    {"aero.strip_stations", "aero.spanwise", "strip"},
+    {"aero.strip_monitor_xi", "aero.spanwise", "strip"},
     {"aero.lag.lambda1", "aero.lag.model", "onera"},
     {"aero.lag.lambda2", "aero.lag.model", "onera"},
     {"aero.polar.stall_angle_deg", "aero.polar.kind", "break_point"},
@@ -430,6 +469,12 @@ class CaseReader {
   void check_applicability() const;
   void check_consistency(const Draft& d) const;
   void load_polar_table(Draft& d) const;
+  void resolve_cantilever(Draft& d) const;
+  void load_modal_file(Draft& d) const;
+  [[nodiscard]] fs::path relative_to_case(const std::string& file) const {
+    fs::path path = file;
+    return path.is_relative() ? fs::path(file_).parent_path() / path : path;
+  }
   [[nodiscard]] std::string selected(std::string_view selector) const;
   [[nodiscard]] std::string origin(std::string_view key) const;
   [[noreturn]] void fail(std::string_view key, const std::string& message) const {
@@ -660,11 +705,78 @@ void CaseReader::check_consistency(const Draft& d) const {
       }
     }
   }
+  // The cantilever: one form of the axes and one of each stiffness.
+  constexpr std::string_view kAxes[] = {"structure.cantilever.elastic_axis_a_h",
+                                        "structure.cantilever.mass_axis_x_alpha"};
+  constexpr std::string_view kPercent[] = {"structure.cantilever.elastic_axis_percent_chord",
+                                           "structure.cantilever.mass_centre_percent_chord"};
+  for (const std::string_view& p : kPercent) {
+    for (const std::string_view& a : kAxes) {
+      if (lookup(root_, p) != nullptr && lookup(root_, a) != nullptr) {
+        fail(p, fmt::format("{} and {} are both given: the axes are given as a_h and x_alpha or as positions in % "
+                            "chord, not both",
+                            p, a));
+      }
+    }
+  }
+  if ((lookup(root_, kPercent[0]) != nullptr) != (lookup(root_, kPercent[1]) != nullptr)) {
+    const std::string_view given = lookup(root_, kPercent[0]) != nullptr ? kPercent[0] : kPercent[1];
+    fail(given, fmt::format("{} is given without {}: the positions in % chord come as a pair", given,
+                            given == kPercent[0] ? kPercent[1] : kPercent[0]));
+  }
+  for (const auto& [stiffness, frequency] :
+       {std::pair{"structure.cantilever.bending_stiffness_n_m2", "structure.cantilever.bending_frequency_rad_s"},
+        std::pair{"structure.cantilever.torsion_stiffness_n_m2", "structure.cantilever.torsion_frequency_rad_s"}}) {
+    if (lookup(root_, stiffness) != nullptr && lookup(root_, frequency) != nullptr) {
+      fail(stiffness, fmt::format("{} and {} are both given: the stiffness is given as one or the other", stiffness,
+                                  frequency));
+    }
+  }
+  if (m.structure.kind == StructureKind::kModal && !d.modal_file) {
+    fail("structure.kind", "structure.kind = \"modal\" needs structure.modal.file, a modal CSV (docs/cases.md, "
+                           "\"The modal CSV\"; `stallflutter modes --out` writes one)");
+  }
   if (m.aero.polar.kind == PolarDefinition::Kind::kTable && !d.table_file) {
     fail("aero.polar.kind",
          "aero.polar.kind = \"table\" needs aero.polar.table_file, a CSV file "
          "with the columns alpha_deg, cl, cm");
   }
+}
+
+// The % chord positions and the stiffnesses into CantileverWing's a_h, x_alpha and frequencies
+// (a stiffness with a non-positive mass or span gives NaN, which Validate refuses by the mass's
+// or the span's key first).
+void CaseReader::resolve_cantilever(Draft& d) const {
+  CantileverWing& w = d.c.model.structure.cantilever;
+  if (d.elastic_axis_percent_chord && d.mass_centre_percent_chord) {
+    const ChordwiseAxes axes = chordwise_axes_from_percent_chord(*d.elastic_axis_percent_chord, *d.mass_centre_percent_chord);
+    w.elastic_axis_a_h = axes.elastic_axis_a_h;
+    w.mass_axis_x_alpha = axes.mass_axis_x_alpha;
+  }
+  CantileverProperties p;
+  p.semi_span_m = w.span_m;
+  p.mass_per_length_kg_m = w.mass_per_length_kg_m;
+  p.inertia_per_length_kg_m = w.inertia_per_length_kg_m;
+  if (d.bending_stiffness_n_m2) {
+    p.bending_stiffness_n_m2 = *d.bending_stiffness_n_m2;
+    w.bending_frequency_rad_s = p.first_bending_frequency_rad_s();
+  }
+  if (d.torsion_stiffness_n_m2) {
+    p.torsion_stiffness_n_m2 = *d.torsion_stiffness_n_m2;
+    w.torsion_frequency_rad_s = p.first_torsion_frequency_rad_s();
+  }
+}
+
+void CaseReader::load_modal_file(Draft& d) const {
+  if (d.c.model.structure.kind != StructureKind::kModal) return;
+  const std::string key = "structure.modal.file";
+  const fs::path file = relative_to_case(*d.modal_file);
+  try {
+    d.c.model.structure.modal.model = std::make_shared<const ModalModel>(read_modal_file(file.string()));
+  } catch (const ModalFileError& e) {
+    fail(key, fmt::format("{} = {}: {}", key, in_quotes(*d.modal_file), e.what()));
+  }
+  d.c.model.structure.modal.source = in_quotes(*d.modal_file);
 }
 
 void CaseReader::load_polar_table(Draft& d) const {
@@ -695,11 +807,21 @@ Draft CaseReader::read() const {
   check_applicability();
   check_consistency(d);
   load_polar_table(d);
+  resolve_cantilever(d);
+  load_modal_file(d);
   for (const std::string_view& k : kSectionSiKeys) {
     if (lookup(root_, k) != nullptr) d.c.model.structure.section_si = d.si;
   }
   // The physics rules: the library's, so that the file and the library accept the same models.
   if (std::string why, key; !d.c.model.Validate(&why, &key)) fail(key, why);
+  if (d.c.model.strip_theory()) {
+    StripStructureResult strip = strip_structure_of(d.c.model);
+    if (!strip.usable()) {
+      const char* key = d.c.model.structure.kind == StructureKind::kModal ? "structure.modal.file" : "structure.kind";
+      fail(key, fmt::format("{}: strip theory cannot be built on this structure: {}", key, strip.message));
+    }
+    d.c.strip = std::make_shared<const StripStructure>(std::move(strip.structure));
+  }
   return d;
 }
 

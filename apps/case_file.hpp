@@ -9,6 +9,7 @@
 /// docs/cases.md is the reference for the keys.
 
 #include <iosfwd>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -16,6 +17,7 @@
 
 #include "simulation/time_simulation.hpp"
 #include "model/model_definition.hpp"
+#include "model/strip_structure.hpp"
 
 namespace stallflutter {
 
@@ -38,6 +40,9 @@ struct Case {
   std::string source_path;  ///< the case file as given on the command line
   std::string description;  ///< free text, not used by the analyses
   double max_step_s = 0.0;  ///< simulation.max_step_s (0: no bound)
+  /// With strip theory (model.strip_theory()): strip_structure_of(model), built once by the
+  /// reader (so that whatever it refuses is a case error); null otherwise.
+  std::shared_ptr<const StripStructure> strip;
 };
 
 /// Reads the case file at `path`, applies the `key=value` overrides in order and validates the

@@ -272,6 +272,13 @@ void require_break_point_polar(const Case& c, std::string_view needs) {
   }
 }
 
+void refuse_strip_theory(const Case& c, std::string_view command) {
+  if (!c.model.strip_theory()) return;
+  throw UsageError(fmt::format("{}: strip theory (aero.spanwise = \"strip\") is not supported by `{}` yet; use "
+                               "simulate or linear",
+                               c.source_path, command));
+}
+
 CLI::Option* add_output_option(CLI::App& command, const std::string& flag, std::string& path,
                                const std::string& help, const std::string& type_name) {
   const CLI::Validator not_empty(

@@ -159,6 +159,11 @@ void check_harmonics(int harmonics);
 /// break-point polar, which the report's closed forms are for.
 void require_break_point_polar(const Case& c, std::string_view needs);
 
+/// Throws UsageError "<case>: strip theory (aero.spanwise = "strip") is not supported by `<command>`
+/// yet; use simulate or linear" if the case asks for strip theory: no command falls back to the
+/// two-mode model silently.
+void refuse_strip_theory(const Case& c, std::string_view command);
+
 /// What `loop --model report` and `fit --model report` need.
 inline constexpr std::string_view kReportModelNeeds =
     "--model report needs the break-point polar (aero.polar.kind = \"break_point\"), its closed forms are for it";

@@ -25,6 +25,7 @@
 #include "modes_command.hpp"
 #include "output_files.hpp"
 #include "plots.hpp"
+#include "strip_simulate.hpp"
 #include "sweep_command.hpp"
 
 #ifndef STALLFLUTTER_VERSION
@@ -73,6 +74,7 @@ int run_simulate(const SimulateArguments& a) {
   options.allow_unstable_aero = a.allow_unstable_aero;
   options.integrator = parse_integrator(a.integrator);
   options.record_history = !a.out.empty() || !a.plot.empty();  // the plot draws the history
+  if (c.strip) return run_strip_simulate(c, speed, options, a.out, a.plot, a.json);
   check_run_or_refuse(c, speed, a.speed.given(), duration.has_value(), options);
   ProgressLine progress;
   options.progress = progress.callback();

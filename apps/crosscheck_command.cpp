@@ -201,6 +201,7 @@ void write_crosscheck_csv(std::ostream& os, const CrosscheckResult& r) {
 int run_crosscheck_command(const CrosscheckArguments& a) {
   check_harmonics(a.harmonics);
   const Case c = a.input.load();
+  refuse_strip_theory(c, "crosscheck");
   const double speed = run_speed(c, a.speed);
   check_speeds(c, a.speed.given() ? fmt::format("{} {}", a.speed.flag, speed) : "flow.speed_m_s in " + c.source_path,
                {speed});

@@ -214,6 +214,10 @@ ordered_json linear_stability_json(const LinearAnalysis& a) {
   j["divergence_speed_m_s"] = finite_or_null(a.divergence_speed_m_s);
   j["stall_onset_speed_m_s"] = value_if(a.stall_onset.found(), a.stall_onset.speed_m_s);
   j["pk"] = flutter_json(a.pk, a, "");
+  if (a.strip_modes > 0) {
+    j["strip_modes"] = a.strip_modes;
+    j["strip_stations"] = a.strip_stations;
+  }
   return j;
 }
 

@@ -70,6 +70,8 @@ struct LinearAnalysis {
   StallOnset stall_onset;
   double semi_chord_m = 1.0;
   double torsion_frequency_rad_s = 1.0;
+  /// Strip theory: its modes and stations (0: the two-mode model, whose output has neither).
+  int strip_modes = 0, strip_stations = 0;
 
   /// U / (b omega_alpha).
   [[nodiscard]] double nondimensional_speed(double speed_m_s) const {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "modal_file.hpp"
 #include "model/cantilever_structure.hpp"
 #include "model/modal_model.hpp"
+#include "model/strip_structure.hpp"
 #include "model/structural_model.hpp"
 
 namespace stallflutter {
@@ -76,9 +78,28 @@ StructureModes cantilever_modes(const CantileverModes& modes) {
   return m;
 }
 
+/// A modal structure: its modes as given (uncoupled: sqrt(K_kk / M_kk) with M_kk) and the
+/// natural modes of M and K.
+StructureModes modal_modes(const Case& c) {
+  const ModalModel& model = *c.model.structure.modal.model;
+  const Eigen::VectorXd coupled = undamped_natural_frequencies_rad_s(model.mass, model.stiffness);
+  if (coupled.size() != model.mode_count()) throw SolverFailure("the modal model's natural frequencies did not solve");
+  StructureModes m{"modal",
+                   fmt::format("modal, {} modes at {} stations from {}", model.mode_count(), model.station_count(),
+                               c.model.structure.modal.source),
+                   {},
+                   {}};
+  for (int k = 0; k < model.mode_count(); ++k) {
+    m.uncoupled.push_back(
+        {std::to_string(k + 1), std::sqrt(std::max(0.0, model.stiffness(k, k)) / model.mass(k, k)), model.mass(k, k)});
+    m.coupled.push_back({std::to_string(k + 1), coupled(k), {}});
+  }
+  return m;
+}
+
 std::string modes_table(const StructureModes& m) {
   std::string s = fmt::format("Structure         {}\n", m.description);
-  const bool masses = m.structure == "cantilever";
+  const bool masses = m.structure != "typical_section";
   auto table = [&](const char* title, const std::vector<ModeLineOut>& lines) {
     s += fmt::format("{}\n  {:<10} {:>16} {:>16}{}\n", title, "mode", "frequency_hz", "frequency_rad_s",
                      masses ? fmt::format(" {:>22}", "generalised_mass_kg_m2") : "");
@@ -87,8 +108,13 @@ std::string modes_table(const StructureModes& m) {
                        l.generalised_mass_kg_m2 ? fmt::format(" {:>22.10g}", *l.generalised_mass_kg_m2) : "");
     }
   };
-  table(masses ? "Uncoupled modes (the assumed modes alone)" : "Uncoupled modes", m.uncoupled);
-  table(masses ? "Coupled modes (unit-norm mode vectors)" : "Coupled modes", m.coupled);
+  const bool modal = m.structure == "modal";
+  table(modal ? "Modes as given (sqrt(K_kk / M_kk), M_kk)"
+        : masses ? "Uncoupled modes (the assumed modes alone)"
+                 : "Uncoupled modes",
+        m.uncoupled);
+  table(modal ? "Natural modes of M and K" : masses ? "Coupled modes (unit-norm mode vectors)" : "Coupled modes",
+        m.coupled);
   return s;
 }
 
@@ -109,7 +135,13 @@ nlohmann::ordered_json modes_json(const StructureModes& m) {
 int run_modes(const ModesArguments& a) {
   const Case c = a.input.load();
   const bool cantilever = c.model.structure.kind == StructureKind::kCantilever;
-  if (!cantilever && a.out.given()) {
+  const bool modal = c.model.structure.kind == StructureKind::kModal;
+  if (modal && a.out.given()) {
+    throw UsageError(fmt::format("--out '{}': {} is already a modal structure (structure.modal.file = {}); there is "
+                                 "nothing to tabulate",
+                                 a.out.path, a.input.path, c.model.structure.modal.source));
+  }
+  if (!cantilever && !modal && a.out.given()) {
     throw UsageError(fmt::format("--out '{}': {} is a typical section, which has no span and so no mode shapes to "
                                  "tabulate; the modal CSV is written for cantilever cases",
                                  a.out.path, a.input.path));
@@ -129,9 +161,10 @@ int run_modes(const ModesArguments& a) {
 
   StructureModes printed;
   if (cantilever) {
-    // Today's case keys give the report's 1 + 1 modes with both axes at mid-chord.
+    // The case's Ritz modes (by default the report's 1 + 1 with both axes at mid-chord).
+    const CantileverWing& wing = c.model.structure.cantilever;
     const CantileverModes modes =
-        compute_cantilever_modes(cantilever_properties(c.model.structure.cantilever, c.model.chord_m));
+        compute_cantilever_modes(cantilever_properties_of(c.model), {wing.bending_modes, wing.torsion_modes});
     if (!modes.usable()) throw SolverFailure(modes.BriefReport());
     printed = cantilever_modes(modes);
     if (a.out.given()) {
@@ -143,6 +176,8 @@ int run_modes(const ModesArguments& a) {
                       options.stations);
       a.out.write([&](std::ostream& os) { write_modal_csv(os, modal.model, title); });
     }
+  } else if (modal) {
+    printed = modal_modes(c);
   } else {
     printed = typical_section_modes(c);
   }

@@ -82,6 +82,7 @@ int run_static(const StaticArguments& a) {
   const Range speeds = *a.speeds.get();  // a required option
   check_speed_count(a.speeds.flag, a.speeds.text, speeds.count, a.max_speeds);
   const Case c = a.input.load();
+  refuse_strip_theory(c, "static");
   // The groups are monotonic in U: the ends suffice.
   check_speeds(c, fmt::format("{} {}", a.speeds.flag, a.speeds.text), {speeds.from, speeds.to});
   check_outputs({{"CASE", a.input.path}}, {a.out.named()});

@@ -8,7 +8,9 @@
 #include <utility>
 #include <string_view>
 
+#include "model/modal_model.hpp"
 #include "model/static_deviation.hpp"
+#include "model/strip_structure.hpp"
 #include "numerics/option_checks.hpp"
 
 namespace stallflutter {
@@ -85,6 +87,89 @@ void check_cantilever(const CantileverWing& w, Rules& r) {
        "fraction of the span");
   if (w.reference_phi_h) r.in("structure.cantilever.reference_phi_h", *w.reference_phi_h, kFinite);
   if (w.reference_phi_a) r.in("structure.cantilever.reference_phi_a", *w.reference_phi_a, kFinite);
+  for (const auto& [key, count] : {std::pair{"structure.cantilever.bending_modes", w.bending_modes},
+                                   std::pair{"structure.cantilever.torsion_modes", w.torsion_modes}}) {
+    if (r.ok() && !(count >= 0 && count <= kMaxCantileverModesPerKind)) {
+      r.fail(key, fmt::format("{} = {}: must be an integer in [0, {}]", key, count, kMaxCantileverModesPerKind));
+    }
+  }
+  if (r.ok() && w.bending_modes + w.torsion_modes < 1) {
+    r.fail("structure.cantilever.bending_modes",
+           "structure.cantilever.bending_modes = 0 and structure.cantilever.torsion_modes = 0: the wing needs at "
+           "least one mode");
+  }
+  r.in("structure.cantilever.elastic_axis_a_h", w.elastic_axis_a_h, kClosedSymmetric, "semi-chords");
+  r.in("structure.cantilever.mass_axis_x_alpha", w.mass_axis_x_alpha, kFinite, "semi-chords");
+}
+
+// r_alpha^2 = I_alpha / (m b^2) > x_alpha^2: the Ritz mass matrix is positive definite.
+void check_cantilever_axes(const CantileverWing& w, double semi_chord_m, Rules& r) {
+  const double r2 = w.inertia_per_length_kg_m / (w.mass_per_length_kg_m * semi_chord_m * semi_chord_m);
+  if (r.ok() && !(r2 > w.mass_axis_x_alpha * w.mass_axis_x_alpha)) {
+    r.fail("structure.cantilever.mass_axis_x_alpha",
+           fmt::format("structure.cantilever.mass_axis_x_alpha = {}: |x_alpha| must be below the radius of gyration "
+                       "r_alpha = sqrt(I_alpha / (m b^2)) = {:.6g} (else the mass matrix is not positive definite)",
+                       w.mass_axis_x_alpha, std::sqrt(r2)));
+  }
+}
+
+void check_modal(const ModalStructureDefinition& m, double chord_m, Rules& r) {
+  if (!r.ok()) return;
+  if (m.model == nullptr) {
+    r.fail("structure.modal.file", "structure.modal.file: no modal model is loaded (structure.kind = \"modal\" "
+                                   "needs the modal CSV of docs/cases.md)");
+    return;
+  }
+  if (std::string why; !m.model->Validate(&why)) {
+    r.fail("structure.modal.file", fmt::format("structure.modal.file {}: {}", m.source, why));
+    return;
+  }
+  r.in("structure.modal.elastic_axis_a_h", m.elastic_axis_a_h, kClosedSymmetric, "semi-chords");
+  // One chord along the span (strip_structure_from_modal), the geometry's: b scales every group.
+  for (std::size_t i = 0; i < m.model->chord_m.size() && r.ok(); ++i) {
+    const double c = m.model->chord_m[i];
+    if (std::abs(c - chord_m) > 1e-9 * chord_m) {
+      r.fail("structure.modal.file",
+             fmt::format("structure.modal.file {}: the chord_m column is {} m at y = {} m but geometry.chord_m = {} "
+                         "m: strip theory needs one constant chord, equal to geometry.chord_m (a varying chord is not "
+                         "supported yet)",
+                         m.source, c, m.model->y_m[i], chord_m));
+    }
+  }
+}
+
+// Which aerodynamics along the span the structure allows.
+void check_spanwise(const ModelDefinition& d, Rules& r) {
+  if (!r.ok()) return;
+  const AerodynamicsDefinition& a = d.aero;
+  const StructureKind kind = d.structure.kind;
+  if (d.strip_theory()) {
+    if (kind == StructureKind::kTypicalSection) {
+      r.fail("aero.spanwise", "aero.spanwise = \"strip\": a typical section (structure.kind = \"typical_section\") has "
+                              "no span to put strips on; strip theory needs structure.kind = \"cantilever\" or "
+                              "\"modal\"");
+      return;
+    }
+    if (!(a.strip_stations >= 1 && a.strip_stations <= kMaxStripStations)) {
+      r.fail("aero.strip_stations", fmt::format("aero.strip_stations = {}: must be an integer in [1, {}]", a.strip_stations, kMaxStripStations));
+    }
+    r.in("aero.strip_monitor_xi", a.strip_monitor_xi, kClosedUnit, "fraction of the span");
+    return;
+  }
+  constexpr std::string_view kNeedsStrip =
+      "the report's reference-station aerodynamics (aero.spanwise = \"reference_station\", the default) is the "
+      "two-mode model of a 1 + 1-mode wing with both axes at mid-chord; set aero.spanwise = \"strip\"";
+  if (kind == StructureKind::kModal) {
+    r.fail("structure.kind", fmt::format("structure.kind = \"modal\": {}", kNeedsStrip));
+  } else if (kind == StructureKind::kCantilever && !d.structure.cantilever.report_structure()) {
+    const CantileverWing& w = d.structure.cantilever;
+    const auto [key, value] = w.bending_modes != 1 ? std::pair{"bending_modes", double(w.bending_modes)}
+                              : w.torsion_modes != 1 ? std::pair{"torsion_modes", double(w.torsion_modes)}
+                              : w.elastic_axis_a_h != 0.0 ? std::pair{"elastic_axis_a_h", w.elastic_axis_a_h}
+                                                          : std::pair{"mass_axis_x_alpha", w.mass_axis_x_alpha};
+    const std::string full = fmt::format("structure.cantilever.{}", key);
+    r.fail(full, fmt::format("{} = {}: {}", full, value, kNeedsStrip));
+  }
 }
 
 void check_section(const TypicalSection& s, Rules& r) {
@@ -223,7 +308,9 @@ void check_group(std::string_view name, std::string_view formula, double value,
 
 void check_groups(const ModelDefinition& d, Rules& r) {
   const double b = d.semi_chord_m();
-  if (d.structure.kind == StructureKind::kCantilever) {
+  if (d.structure.kind == StructureKind::kModal) {
+    // The modal model's own checks (ModalModel::Validate) stand for its groups.
+  } else if (d.structure.kind == StructureKind::kCantilever) {
     const CantileverWing& w = d.structure.cantilever;
     const Factor m{"structure.cantilever.mass_per_length_kg_m", w.mass_per_length_kg_m};
     const Factor chord{"geometry.chord_m", d.chord_m};
@@ -282,8 +369,10 @@ bool ModelDefinition::ValidateSpeed(double speed_m_s, std::string* why) const {
     return refuse(why, fmt::format("speed {} m/s: must be positive and finite", speed_m_s));
   }
   const double omega_alpha = torsion_frequency_rad_s();
-  const double omega_h = structure.kind == StructureKind::kCantilever
-                             ? structure.cantilever.bending_frequency_rad_s
+  const double omega_h = structure.kind == StructureKind::kCantilever ? structure.cantilever.bending_frequency_rad_s
+                         : structure.kind == StructureKind::kModal
+                             ? undamped_natural_frequencies_rad_s(structure.modal.model->mass,
+                                                                  structure.modal.model->stiffness)(0)
                              : typical_section().frequency_ratio * omega_alpha;
   for (const auto& [name, omega] : {std::pair{"omega_h b / U", omega_h}, std::pair{"omega_alpha b / U", omega_alpha}}) {
     const double k = omega * semi_chord_m() / speed_m_s;
@@ -303,6 +392,9 @@ bool ModelDefinition::Validate(std::string* why, std::string* key) const {
   r.angle_in("geometry.root_angle_deg", root_angle_rad, kIncidenceDeg);
   if (structure.kind == StructureKind::kCantilever) {
     check_cantilever(structure.cantilever, r);
+    if (r.ok() && strip_theory()) check_cantilever_axes(structure.cantilever, semi_chord_m(), r);
+  } else if (structure.kind == StructureKind::kModal) {
+    check_modal(structure.modal, chord_m, r);
   } else if (structure.section_si) {
     check_section_si(*structure.section_si, semi_chord_m(), r);
     if (r.ok()) check_section(typical_section(), r);
@@ -310,8 +402,26 @@ bool ModelDefinition::Validate(std::string* why, std::string* key) const {
     check_section(structure.section, r);
   }
   check_aero(aero, r);
+  check_spanwise(*this, r);
   check_groups(*this, r);
   return r.ok();
+}
+
+double ModelDefinition::torsion_frequency_rad_s() const {
+  if (structure.kind == StructureKind::kCantilever) return structure.cantilever.torsion_frequency_rad_s;
+  if (structure.kind == StructureKind::kTypicalSection) return typical_section().pitch_frequency_rad_s;
+  // Modal: the natural modes' frequencies, each mode's twist content measured in its eigenvector.
+  const ModalModel& m = *structure.modal.model;
+  const Eigen::VectorXd omega = undamped_natural_frequencies_rad_s(m.mass, m.stiffness);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(m.stiffness, m.mass);
+  if (eig.info() != Eigen::Success || omega.size() == 0) return 1.0;
+  const double b = semi_chord_m();
+  for (Eigen::Index k = 0; k < omega.size(); ++k) {
+    const Eigen::VectorXd plunge = m.plunge_m * eig.eigenvectors().col(k);
+    const Eigen::VectorXd twist = m.twist_rad * eig.eigenvectors().col(k);
+    if (b * twist.cwiseAbs().maxCoeff() > plunge.cwiseAbs().maxCoeff()) return omega(k);
+  }
+  return omega(omega.size() - 1);
 }
 
 }  // namespace stallflutter

@@ -9,6 +9,7 @@
 /// section at a_h semi-chords aft of mid-chord.
 
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -19,6 +20,8 @@
 #include "numerics/angles.hpp"
 
 namespace stallflutter {
+
+struct ModalModel;  // model/modal_model.hpp
 
 /// An interval of allowed values of one field; infinite ends are unbounded. The physics rules
 /// of ModelDefinition::Validate are stated with it, and so are the case reader's own ranges.
@@ -44,6 +47,11 @@ inline constexpr ValueRange kGroupWindow{1e-12, 1e12, false, false};
 
 /// The report's Rayleigh-Ritz cantilever: first bending mode phi_h and first torsion mode phi_a
 /// (model/mode_shapes.hpp), uniform along the span, elastic axis and centre of mass at mid-chord.
+/// With strip theory (AerodynamicsDefinition::spanwise) it is the n-mode Rayleigh-Ritz wing of
+/// model/cantilever_structure.hpp: bending_modes + torsion_modes assumed modes, the axes where
+/// elastic_axis_a_h and mass_axis_x_alpha say, EI and GJ from the two frequencies (the uncoupled
+/// first bending and first torsion frequencies: bending_stiffness_for_frequency and
+/// torsion_stiffness_for_frequency).
 struct CantileverWing {
   double span_m = 0.559;                        ///< l
   double mass_per_length_kg_m = 0.283;          ///< m (the listing's M)
@@ -58,6 +66,31 @@ struct CantileverWing {
   /// different stations); unset means the mode shapes evaluated at reference_station.
   std::optional<double> reference_phi_h;
   std::optional<double> reference_phi_a;
+  /// Rayleigh-Ritz modes (model/cantilever_structure.hpp), each in [0, 12], at least one in
+  /// all; other than the report's 1 + 1 needs strip theory.
+  int bending_modes = 1;
+  int torsion_modes = 1;
+  /// Elastic axis, semi-chords aft of mid-chord, in [-1, 1], and centre of mass, semi-chords aft
+  /// of the elastic axis (r_alpha^2 = I_alpha / (m b^2) > x_alpha^2): the report's are both 0;
+  /// others need strip theory.
+  double elastic_axis_a_h = 0.0;
+  double mass_axis_x_alpha = 0.0;
+
+  /// The report's structure: 1 + 1 modes, both axes at mid-chord (what the reference-station
+  /// model of AeroelasticSystem describes).
+  [[nodiscard]] bool report_structure() const {
+    return bending_modes == 1 && torsion_modes == 1 && elastic_axis_a_h == 0.0 && mass_axis_x_alpha == 0.0;
+  }
+};
+
+/// A structure given by its modes (model/modal_model.hpp), as a finite-element code exports
+/// them; the case reader loads the modal CSV (the library does no I/O). Strip theory only.
+struct ModalStructureDefinition {
+  std::shared_ptr<const ModalModel> model;  ///< must be set and pass ModalModel::Validate
+  /// a_h (semi-chords aft of mid-chord, [-1, 1]) where the model has no elastic_axis_a_h column.
+  double elastic_axis_a_h = 0.0;
+  /// Where the model came from, for messages (e.g. the file as the case names it).
+  std::string source;
 };
 
 /// The classical two-degree-of-freedom typical section (per unit span), nondimensional: the
@@ -120,12 +153,13 @@ struct TypicalSectionSi {
 TypicalSection resolve_typical_section(const TypicalSectionSi& si, double semi_chord_m,
                                        double air_density_kg_m3);
 
-enum class StructureKind { kCantilever, kTypicalSection };
+enum class StructureKind { kCantilever, kTypicalSection, kModal };
 
 struct StructureDefinition {
   StructureKind kind = StructureKind::kCantilever;
   CantileverWing cantilever;
   TypicalSection section;
+  ModalStructureDefinition modal;
   /// Set: the section is given in SI and `section` is ignored (ModelDefinition::typical_section).
   std::optional<TypicalSectionSi> section_si;
 };
@@ -141,6 +175,16 @@ struct PolarDefinition {
   std::vector<double> table_alpha_rad, table_cl, table_cm;    ///< kTable: CM at quarter chord
 };
 
+/// How the loads vary along the span (docs/model.md sections 3.2 and 4.1).
+enum class SpanwiseKind {
+  /// The report's shortcut: the stall part from the angle of attack at one reference station,
+  /// applied along the whole span (AeroelasticSystem; the 1 + 1 cantilever and the section).
+  kReferenceStation,
+  /// Strip theory at Gauss-Legendre stations, the ONERA stall at every one of them
+  /// (StripAeroelasticSystem; any cantilever, the modal structure).
+  kStrip,
+};
+
 struct AerodynamicsDefinition {
   /// Defaults: the listing's (lift slope AOL = 5.73; the text's 6.28 is 2 pi).
   OneraLoadCoefficients lift{std::numbers::pi, std::numbers::pi / 2.0, 0.0, 5.73};
@@ -151,6 +195,11 @@ struct AerodynamicsDefinition {
   double lambda2 = 0.55;
   OneraStallCoefficients stall{0.25, 0.1, 0.2, 0.1, 0.0, -0.6};
   PolarDefinition polar;
+  SpanwiseKind spanwise = SpanwiseKind::kReferenceStation;
+  int strip_stations = 16;  ///< kStrip: Gauss-Legendre stations, in [1, 256] (kMaxStripStations)
+  /// kStrip: the station nearest this span fraction xi = y / l (in [0, 1]) stands for the wing
+  /// in a run's history and cycle (its alpha, CL, CM): by default the outermost, nearest the tip.
+  double strip_monitor_xi = 1.0;
 
   [[nodiscard]] LagModel lag_model() const {
     return lag == LagKind::kJones ? LagModel::jones() : LagModel::onera(lambda1, lambda2);
@@ -193,6 +242,9 @@ struct ModelDefinition {
   [[nodiscard]] bool ValidateSpeed(double speed_m_s, std::string* why) const;
 
   [[nodiscard]] double semi_chord_m() const { return 0.5 * chord_m; }
+  /// Strip theory (aero.spanwise = "strip"): the analyses run StripAeroelasticSystem on
+  /// strip_structure_of(*this) (model/strip_structure.hpp); the two-mode ones do not apply.
+  [[nodiscard]] bool strip_theory() const { return aero.spanwise == SpanwiseKind::kStrip; }
   /// The nondimensional typical section the solvers use: structure.section, or the SI form
   /// resolved (resolve_typical_section) when structure.section_si is set.
   [[nodiscard]] TypicalSection typical_section() const;
@@ -201,12 +253,10 @@ struct ModelDefinition {
   [[nodiscard]] bool nonlinear_structure() const {
     return structure.kind == StructureKind::kTypicalSection && typical_section().nonlinear_stiffness();
   }
-  /// Torsion (pitch) frequency, the reference for U / (b omega_alpha).
-  [[nodiscard]] double torsion_frequency_rad_s() const {
-    return structure.kind == StructureKind::kCantilever
-               ? structure.cantilever.torsion_frequency_rad_s
-               : typical_section().pitch_frequency_rad_s;
-  }
+  /// Torsion (pitch) frequency, the reference for U / (b omega_alpha). For a modal structure,
+  /// the natural frequency of its first twist-dominated mode (the largest |b theta_k| over the
+  /// stations exceeds the largest |h_k|), else of its highest mode.
+  [[nodiscard]] double torsion_frequency_rad_s() const;
 };
 
 }  // namespace stallflutter

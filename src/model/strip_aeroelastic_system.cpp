@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "numerics/damped_newton.hpp"
 #include "numerics/finite.hpp"
 
 namespace stallflutter {
@@ -247,6 +248,44 @@ Eigen::MatrixXd StripAeroelasticSystem::linear_state_matrix() const {
     for (std::size_t i = 0; i < size_; ++i) a(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = f1[i] - f0[i];
   }
   return a;
+}
+
+StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const Eigen::VectorXd& start) {
+  const Eigen::Index n = system.modes();
+  std::vector<double> ydot(system.state_size());
+  auto residual = [&](const Eigen::VectorXd& q, Eigen::VectorXd& f) {
+    const std::vector<double> y = system.steady_state(q);
+    if (!system.rhs(0.0, y, ydot)) return false;
+    f = Eigen::Map<const Eigen::VectorXd>(ydot.data() + n, n);
+    return f.allFinite();
+  };
+  DampedNewtonProblem problem;
+  problem.residual = residual;
+  problem.jacobian = [&](const Eigen::VectorXd& q, Eigen::MatrixXd& j) {
+    j.resize(n, n);
+    Eigen::VectorXd plus, minus, x = q;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double h = 1e-6 * (1.0 + std::abs(q[k]));
+      x[k] = q[k] + h;
+      if (!residual(x, plus)) return false;
+      x[k] = q[k] - h;
+      if (!residual(x, minus)) return false;
+      x[k] = q[k];
+      j.col(k) = (plus - minus) / (2.0 * h);
+    }
+    return true;
+  };
+  DampedNewtonOptions options;
+  options.residual_tolerance = 1e-12;
+  options.step_tolerance = 1e-12;
+  StripEquilibrium out;
+  out.q = start;
+  const DampedNewtonSummary summary = solve_damped_newton(options, problem, out.q);
+  out.found = summary.converged();
+  out.iterations = summary.iterations;
+  out.message = summary.BriefReport();
+  system.steady_state(out.q);  // the regions of the result
+  return out;
 }
 
 }  // namespace stallflutter

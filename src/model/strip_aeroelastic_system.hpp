@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "model/aeroelastic_system.hpp"  // StationOutputs
@@ -149,5 +150,20 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
   mutable double alpha_u_ = 0.0, alpha_u_rate_ = 0.0;
   mutable std::uint64_t rhs_calls_ = 0;
 };
+
+/// The static equilibrium of strip theory at the system's speed: the modal displacement q at
+/// which the state at rest, steady_state(q) (lags and stall parts at their steady values of each
+/// station's alpha), has no acceleration: K(U) q = sum_s w_s [H_s CL_s + 2 Theta_s CM_s] with the
+/// static loads CL_s = a0L alpha_s - dCL(alpha_s), CM_s likewise (the stall part included, so
+/// that stalled stations sit on the polar). Damped Newton (numerics/damped_newton.hpp) on the
+/// n accelerations, from `start`, with a central-difference Jacobian (the residual is piecewise
+/// linear in q: exact but across a node). On return the system's regions are those of q.
+struct StripEquilibrium {
+  bool found = false;
+  std::string message;  ///< one sentence: how it converged, or why not
+  Eigen::VectorXd q;    ///< the equilibrium (the last iterate if not found)
+  int iterations = 0;
+};
+StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const Eigen::VectorXd& start);
 
 }  // namespace stallflutter

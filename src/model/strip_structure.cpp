@@ -62,6 +62,8 @@ const char* to_string(StripStructureTermination termination) {
     case StripStructureTermination::kVaryingChord: return "varying_chord";
     case StripStructureTermination::kInvalidInput: return "invalid_input";
     case StripStructureTermination::kInvalidOptions: return "invalid_options";
+    case StripStructureTermination::kNotStripTheory: return "not_strip_theory";
+    case StripStructureTermination::kUnusableModes: return "unusable_modes";
   }
   return "invalid_options";
 }
@@ -127,6 +129,65 @@ StripStructureResult strip_structure_from_modal(const ModalModel& model, double 
   out.termination = StripStructureTermination::kBuilt;
   out.message = fmt::format("{} modes at {} Gauss-Legendre stations over {} m", n, options.stations, span);
   return out;
+}
+
+CantileverProperties cantilever_properties_of(const ModelDefinition& definition) {
+  const CantileverWing& wing = definition.structure.cantilever;
+  CantileverProperties p = cantilever_properties(wing, definition.chord_m);
+  p.elastic_axis_a_h = wing.elastic_axis_a_h;
+  p.mass_axis_x_alpha = wing.mass_axis_x_alpha;
+  return p;
+}
+
+CantileverModalModel cantilever_modal_model_of(const ModelDefinition& definition) {
+  const CantileverWing& wing = definition.structure.cantilever;
+  const CantileverModes modes = compute_cantilever_modes(cantilever_properties_of(definition),
+                                                         {wing.bending_modes, wing.torsion_modes});
+  if (!modes.usable()) {
+    CantileverModalModel out;
+    out.termination = CantileverModalTermination::kUnusableModes;
+    out.message = modes.BriefReport();
+    return out;
+  }
+  CantileverModalOptions options;
+  options.bending_damping_ratio = wing.bending_damping_ratio;
+  options.torsion_damping_ratio = wing.torsion_damping_ratio;
+  return modal_model_from_cantilever(modes, options);
+}
+
+StripStructureResult strip_structure_of(const ModelDefinition& definition) {
+  StripStructureResult out;
+  if (!definition.strip_theory() || definition.structure.kind == StructureKind::kTypicalSection) {
+    out.termination = StripStructureTermination::kNotStripTheory;
+    out.message = "the definition does not ask for strip theory (aero.spanwise = \"strip\" on a cantilever or a modal "
+                  "structure)";
+    return out;
+  }
+  StripOptions options;
+  options.stations = definition.aero.strip_stations;
+  const double rho = definition.air_density_kg_m3, b = definition.semi_chord_m();
+  if (definition.structure.kind == StructureKind::kModal) {
+    const ModalStructureDefinition& modal = definition.structure.modal;
+    if (modal.model == nullptr) {
+      out.termination = StripStructureTermination::kInvalidModel;
+      out.message = "the modal structure has no model loaded";
+      return out;
+    }
+    return strip_structure_from_modal(*modal.model, rho, b, modal.elastic_axis_a_h, options);
+  }
+  const CantileverModalModel modal = cantilever_modal_model_of(definition);
+  if (!modal.usable()) {
+    out.termination = StripStructureTermination::kUnusableModes;
+    out.message = modal.BriefReport();
+    return out;
+  }
+  return strip_structure_from_modal(modal.model, rho, b, definition.structure.cantilever.elastic_axis_a_h, options);
+}
+
+int nearest_strip_station(const StripStructure& structure, double xi) {
+  Eigen::Index best = 0;
+  (structure.xi.array() - xi).abs().minCoeff(&best);
+  return static_cast<int>(best);
 }
 
 StripStructure uniform_strip_structure(const StructuralModel& model, double semi_chord_m, int stations) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "model/modal_model.hpp"
+#include "model/model_definition.hpp"
 #include "model/structural_model.hpp"
 
 namespace stallflutter {
@@ -59,6 +60,8 @@ enum class StripStructureTermination {
   kVaryingChord,    ///< a chord column that is not constant (not yet supported; message: where)
   kInvalidInput,    ///< a non-positive density or semi-chord
   kInvalidOptions,  ///< StripOptions::IsValid refused them
+  kNotStripTheory,  ///< strip_structure_of: the definition does not ask for strip theory
+  kUnusableModes,   ///< strip_structure_of: the cantilever's Ritz modes or modal model did not build
 };
 const char* to_string(StripStructureTermination termination);
 
@@ -80,6 +83,31 @@ struct StripStructureResult {
 StripStructureResult strip_structure_from_modal(const ModalModel& model, double air_density_kg_m3,
                                                 double semi_chord_m, double elastic_axis_a_h,
                                                 const StripOptions& options = {});
+
+/// The cantilever of a definition (structure.kind = cantilever) as properties:
+/// cantilever_properties (EI and GJ from the two uncoupled frequencies) with the definition's
+/// elastic axis and centre of mass (CantileverWing::elastic_axis_a_h, mass_axis_x_alpha).
+CantileverProperties cantilever_properties_of(const ModelDefinition& definition);
+
+/// The modal model strip theory uses for a cantilever definition: its bending_modes +
+/// torsion_modes Ritz modes (compute_cantilever_modes), tabulated by modal_model_from_cantilever
+/// with its defaults (the coupled modes at 201 stations: Hermite interpolation error about
+/// 4e-11 b in the first bending mode) and the cantilever's damping ratios. This is the table
+/// `stallflutter modes --out` writes, so a case on that table is the same wing.
+CantileverModalModel cantilever_modal_model_of(const ModelDefinition& definition);
+
+/// The StripStructure of a definition with strip theory (ModelDefinition::strip_theory(), and
+/// a definition ModelDefinition::Validate accepts): the cantilever through
+/// cantilever_modal_model_of, the modal structure's model as loaded, both by
+/// strip_structure_from_modal at aero.strip_stations Gauss-Legendre stations (b the geometry's
+/// semi-chord; a_h the model's column, else structure.modal.elastic_axis_a_h). Refuses a
+/// definition without strip theory (kNotStripTheory) and passes on every refusal of the
+/// builders (a varying chord, kVaryingChord), with their sentence as message.
+StripStructureResult strip_structure_of(const ModelDefinition& definition);
+
+/// The station nearest xi (the first of two equally near): what
+/// AerodynamicsDefinition::strip_monitor_xi selects.
+int nearest_strip_station(const StripStructure& structure, double xi);
 
 /// Strip theory on a two-mode StructuralModel whose shapes are the same at every station:
 /// H_s = h_reference, Theta_s = theta_reference, N equal weights, a_h the model's. Every station

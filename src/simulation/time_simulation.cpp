@@ -558,6 +558,9 @@ class SimulationRun {
     summary_.history.push_back({tau * s_per_tau_, tau, y[0], q2, y[modes_] / s_per_tau_, q2_rate / s_per_tau_,
                                 o.h_elastic_axis * b, o.theta * kDegPerRad, o.alpha * kDegPerRad, o.cl, o.cm,
                                 o.cl2, o.cm2});
+    if constexpr (!std::is_same_v<System, AeroelasticSystem>) {
+      summary_.history_states.insert(summary_.history_states.end(), y.begin(), y.end());
+    }
   }
 
   // "Decayed" is measured on the structural state's distance from the static equilibrium.

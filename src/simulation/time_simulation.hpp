@@ -105,6 +105,10 @@ struct SimulationSummary {
   long restarts = 0;             ///< kink crossings and disturbances
   double wall_time_s = 0.0;
   std::vector<HistoryRow> history;
+  /// Strip theory only (StripAeroelasticSystem runs): the whole state at every history row,
+  /// row-major (history.size() rows of the system's state_size(); rates per tau), from which
+  /// the n modes and every station's angle of attack follow. Empty for the two-mode system.
+  std::vector<double> history_states;
   /// The state (AeroelasticSystem layout, rates per tau) at end_time_s, where the integration
   /// stopped; empty if it never started (statically diverged, inadmissible). To continue from.
   std::vector<double> final_state;

@@ -1,0 +1,201 @@
+#include "strip_simulate.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <iterator>
+#include <ostream>
+
+#include "command_support.hpp"
+#include "json_output.hpp"
+#include "output_files.hpp"
+#include "plots.hpp"
+#include "numerics/angles.hpp"
+
+namespace stallflutter {
+
+StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options) {
+  const Disturbance& d = c.disturbance;
+  if (d.impulse_q_rate_per_s.squaredNorm() > 0.0) {
+    throw UsageError(fmt::format("{}: disturbance.impulse_q1_rate_per_s / impulse_q2_rate_per_s: an impulse is not "
+                                 "supported with strip theory (aero.spanwise = \"strip\") yet; use the initial rates "
+                                 "disturbance.q1_rate_per_s, q2_rate_per_s",
+                                 c.source_path));
+  }
+  const StripStructure& structure = *c.strip;
+  const int n = structure.mode_count();
+  if (n < 2 && (d.q[1] != 0.0 || d.q_rate_per_s[1] != 0.0)) {
+    throw UsageError(fmt::format("{}: disturbance.q2 / q2_rate_per_s: the strip structure has 1 mode", c.source_path));
+  }
+  // The stall oscillator's admissibility depends on the aerodynamics alone: asked of the case's
+  // aerodynamics on the default (two-mode) structure.
+  if (!options.allow_unstable_aero) {
+    ModelDefinition aero_only;
+    aero_only.aero = c.model.aero;
+    aero_only.aero.spanwise = SpanwiseKind::kReferenceStation;
+    if (std::string why = check_admissibility(aero_only, options); !why.empty()) {
+      throw SolverFailure("simulation failed: " + why);
+    }
+  }
+  options.record_history = true;
+  StripRun run;
+  run.modes = n;
+  run.stations = structure.station_count();
+  run.xi = structure.xi;
+  run.tip_station = run.stations - 1;
+  run.monitor_station = nearest_strip_station(structure, c.model.aero.strip_monitor_xi);
+
+  StripAeroelasticSystem system(structure, c.model.aero, c.model.root_angle_rad, speed_m_s);
+  system.set_gust(d.gust);
+  system.set_monitor_station(static_cast<std::size_t>(run.monitor_station));
+  run.equilibrium.q = Eigen::VectorXd::Zero(n);
+  run.equilibrium.found = true;
+  run.equilibrium.message = "the undeformed wing (simulation.start = \"undeformed\")";
+  if (options.start_from_equilibrium) {
+    run.equilibrium = strip_static_equilibrium(system, Eigen::VectorXd::Zero(n));
+    if (!run.equilibrium.found) {
+      run.summary.speed_m_s = speed_m_s;
+      run.summary.outcome = Outcome::kDiverged;
+      run.summary.termination = "statically diverged: no static equilibrium of strip theory: " + run.equilibrium.message;
+      return run;
+    }
+  }
+  std::vector<double> y0 = system.steady_state(run.equilibrium.q);
+  const double s_per_tau = system.seconds_per_tau();
+  for (int i = 0; i < std::min(n, 2); ++i) {
+    y0[system.index_q(i)] += d.q[i];
+    y0[system.index_rate(i)] += d.q_rate_per_s[i] * s_per_tau;
+  }
+  system.set_regions_from_state(0.0, y0);
+  std::vector<double> break_points;
+  if (d.gust.duration_s > 0.0 && d.gust.peak_velocity_m_s != 0.0) {
+    break_points = {d.gust.start_s, d.gust.start_s + d.gust.duration_s};
+  }
+  run.summary = simulate_from_state(system, std::move(y0), run.equilibrium.q, options, break_points);
+
+  // Every station's alpha at every history row.
+  const std::size_t size = system.state_size(), rows = run.summary.history.size();
+  run.station_alpha_deg.resize(rows * static_cast<std::size_t>(run.stations));
+  for (std::size_t r = 0; r < rows && run.summary.history_states.size() == rows * size; ++r) {
+    const std::span<const double> y(run.summary.history_states.data() + r * size, size);
+    const std::span<double> alpha(run.station_alpha_deg.data() + r * run.stations, run.stations);
+    system.station_alphas(run.summary.history[r].tau, y, alpha);
+    for (double& a : alpha) a *= kDegPerRad;
+  }
+  return run;
+}
+
+void write_strip_history_csv(std::ostream& out, const StripRun& run) {
+  const std::size_t n = static_cast<std::size_t>(run.modes), size = run.summary.history.empty()
+                                                                          ? 0
+                                                                          : run.summary.history_states.size() /
+                                                                                run.summary.history.size();
+  out << kHistoryCsvHeader;
+  for (std::size_t k = 3; k <= n; ++k) out << ",q" << k;
+  for (std::size_t k = 3; k <= n; ++k) out << ",q" << k << "_rate_per_s";
+  out << ",alpha_tip_deg,alpha_monitor_deg\n";
+  fmt::memory_buffer line;
+  auto z = [](double v) { return v + 0.0; };  // no "-0"
+  for (std::size_t r = 0; r < run.summary.history.size(); ++r) {
+    const HistoryRow& h = run.summary.history[r];
+    const double* y = run.summary.history_states.data() + r * size;
+    const double s_per_tau = h.tau > 0.0 ? h.t_s / h.tau : 0.0;
+    line.clear();
+    fmt::format_to(std::back_inserter(line),
+                   "{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}",
+                   z(h.t_s), z(h.tau), z(h.q1), z(h.q2), z(h.q1_rate_per_s), z(h.q2_rate_per_s), z(h.h_m),
+                   z(h.theta_deg), z(h.alpha_deg), z(h.cl), z(h.cm), z(h.cl2), z(h.cm2));
+    for (std::size_t k = 2; k < n; ++k) fmt::format_to(std::back_inserter(line), ",{:.12g}", z(y[k]));
+    // Rates per second: dq/dt = dq/dtau / (b / U); the first row (tau = 0) takes the ratio of the second.
+    const double per_tau = s_per_tau > 0.0 ? s_per_tau
+                           : run.summary.history.size() > 1 ? run.summary.history[1].t_s / run.summary.history[1].tau
+                                                            : 1.0;
+    for (std::size_t k = 2; k < n; ++k) fmt::format_to(std::back_inserter(line), ",{:.12g}", z(y[n + k] / per_tau));
+    const double* alpha = run.station_alpha_deg.data() + r * run.stations;
+    fmt::format_to(std::back_inserter(line), ",{:.12g},{:.12g}\n", z(alpha[run.tip_station]),
+                   z(alpha[run.monitor_station]));
+    out.write(line.data(), static_cast<std::streamsize>(line.size()));
+  }
+}
+
+StripAmplitudes strip_amplitudes(const StripRun& run) {
+  const SimulationSummary& s = run.summary;
+  StripAmplitudes a;
+  a.modal.assign(static_cast<std::size_t>(run.modes), 0.0);
+  a.station_alpha_deg.assign(static_cast<std::size_t>(run.stations), 0.0);
+  const std::size_t rows = s.history.size();
+  if (rows == 0) return a;
+  const std::size_t size = s.history_states.size() / rows;
+  const double window = s.outcome == Outcome::kLimitCycle ? s.cycle.period_s : 0.25 * s.end_time_s;
+  const double from = s.history.back().t_s - window;
+  auto half_range = [&](auto value) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t r = 0; r < rows; ++r) {
+      if (s.history[r].t_s < from) continue;
+      lo = std::min(lo, value(r));
+      hi = std::max(hi, value(r));
+    }
+    return hi >= lo ? 0.5 * (hi - lo) : 0.0;
+  };
+  for (int k = 0; k < run.modes; ++k) a.modal[k] = half_range([&](std::size_t r) { return s.history_states[r * size + k]; });
+  for (int i = 0; i < run.stations; ++i) {
+    a.station_alpha_deg[i] = half_range([&](std::size_t r) { return run.station_alpha_deg[r * run.stations + i]; });
+  }
+  return a;
+}
+
+nlohmann::ordered_json strip_simulation_json(const StripRun& run) {
+  nlohmann::ordered_json j = simulation_json(run.summary, nullptr);
+  const StripAmplitudes a = strip_amplitudes(run);
+  j["strip_modes"] = run.modes;
+  j["strip_stations"] = run.stations;
+  j["stations_xi"] = std::vector<double>(run.xi.data(), run.xi.data() + run.xi.size());
+  j["monitor_station_xi"] = run.xi[run.monitor_station];
+  j["modal_amplitudes"] = a.modal;
+  j["station_alpha_amplitudes_deg"] = a.station_alpha_deg;
+  j["static_equilibrium"] = {{"found", run.equilibrium.found},
+                             {"q", std::vector<double>(run.equilibrium.q.data(),
+                                                       run.equilibrium.q.data() + run.equilibrium.q.size())},
+                             {"message", run.equilibrium.message}};
+  return j;
+}
+
+int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
+                       const std::string& plot, bool json) {
+  check_speeds(c, fmt::format("speed {}", speed_m_s), {speed_m_s});
+  ProgressLine progress;
+  SimulationOptions run_options = options;
+  run_options.progress = progress.callback();
+  const StripRun run = simulate_strip_case(c, speed_m_s, run_options);
+  progress.clear();
+  const SimulationSummary& summary = run.summary;
+  if (summary.outcome == Outcome::kFailed) {
+    throw SolverFailure("simulation failed: " + summary.termination +
+                        (summary.step_limit ? " (the bound on the work of one run; raise it with --set "
+                                              "simulation.max_steps=N)"
+                                            : ""));
+  }
+  if (!plot.empty()) {
+    plot_time_history(plot, summary.history,
+                      fmt::format("{} at {:.6g} m/s: {}", c.model.name.empty() ? c.source_path : c.model.name,
+                                  speed_m_s, to_string(summary.outcome)));
+  }
+  if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_strip_history_csv(os, run); });
+  if (json) {
+    print_json(strip_simulation_json(run));
+    return kExitOk;
+  }
+  const StripAmplitudes a = strip_amplitudes(run);
+  std::string s = summary.FullReport();
+  s += fmt::format("Strip theory      {} modes, {} stations; monitor station xi = {:.6g}, tip station xi = {:.6g}\n",
+                   run.modes, run.stations, run.xi[run.monitor_station], run.xi[run.tip_station]);
+  s += fmt::format("Modal amplitudes  {:.6g}\n", fmt::join(a.modal, ", "));
+  s += fmt::format("Alpha amplitudes  {:.6g} deg (root to tip)\n", fmt::join(a.station_alpha_deg, ", "));
+  s += "Stability         not determined: Floquet multipliers of strip theory are not supported yet\n";
+  std::cout << s;
+  return kExitOk;
+}
+
+}  // namespace stallflutter

@@ -1,0 +1,63 @@
+#pragma once
+/// @file
+/// `simulate` on a strip-theory case (aero.spanwise = "strip"; docs/commands.md): the
+/// StripAeroelasticSystem of the case's StripStructure, started from its static equilibrium
+/// (strip_static_equilibrium) disturbed as the two-mode run is (disturbance.q1, q2 and their
+/// rates on the first two modes), integrated by simulate_from_state; the history with every
+/// mode and the angle of attack at the tip and the monitor station, the JSON with per-mode and
+/// per-station amplitudes.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "case_file.hpp"
+#include "simulation/time_simulation.hpp"
+
+namespace stallflutter {
+
+/// One strip-theory run and what its outputs need.
+struct StripRun {
+  SimulationSummary summary;
+  StripEquilibrium equilibrium;  ///< the static equilibrium the run started from
+  int modes = 0, stations = 0;
+  int monitor_station = 0;  ///< nearest aero.strip_monitor_xi (0-based)
+  int tip_station = 0;      ///< the outermost station (the Gauss nodes exclude the tip itself)
+  Eigen::VectorXd xi;       ///< the stations' span fractions
+  /// Per station: alpha (deg) of every history row, row-major (rows x stations).
+  std::vector<double> station_alpha_deg;
+};
+
+/// Runs `c` (with c.strip set) at `speed_m_s`. options.record_history is forced on: the
+/// per-mode and per-station amplitudes are measured on the history. Throws UsageError for a
+/// disturbance the strip run does not take (an impulse; q2 with one mode) and SolverFailure for
+/// no static equilibrium.
+StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options);
+
+/// The history CSV of a strip run: the two-mode columns (kHistoryCsvHeader; alpha, CL, CM, h and
+/// theta those of the monitor station), then q3..qn, q3_rate_per_s..qn_rate_per_s,
+/// alpha_tip_deg and alpha_monitor_deg.
+void write_strip_history_csv(std::ostream& out, const StripRun& run);
+
+/// Half the peak-to-peak range of each mode (q1..qn) and of each station's alpha (deg) over the
+/// history rows of the last period of a settled cycle, or of the last quarter of the run
+/// otherwise (the history's resolution: its output interval).
+struct StripAmplitudes {
+  std::vector<double> modal, station_alpha_deg;
+};
+StripAmplitudes strip_amplitudes(const StripRun& run);
+
+/// simulation_json of the run plus strip_modes, strip_stations, stations_xi, monitor_station_xi,
+/// modal_amplitudes (q1..qn), station_alpha_amplitudes_deg and the strip equilibrium as
+/// static_equilibrium {found, q, message}; q1_amplitude, q2_amplitude are the first two modes'.
+nlohmann::ordered_json strip_simulation_json(const StripRun& run);
+
+/// `simulate`'s strip branch: runs, writes --out (write_strip_history_csv) and --plot (the
+/// monitor station's history), prints the report or the JSON; exit code as `simulate`'s.
+/// Floquet stability is not computed for strip theory yet (the report says so).
+int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
+                       const std::string& plot, bool json);
+
+}  // namespace stallflutter
