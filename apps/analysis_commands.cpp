@@ -327,7 +327,10 @@ int run_linear(const LinearArguments& a) {
   // The default range is the one the HB's linear starting point searches, so `linear` and a
   // vanishing-amplitude `hb` name the same flutter point.
   const double ub = c.model.semi_chord_m() * c.model.torsion_frequency_rad_s();
-  if (!range) range = Interval{0.02 * ub, 40.0 * ub};
+  // Strip theory starts at 0.1 b omega_alpha: there the higher modes' reduced frequencies reach
+  // about 100 at the lowest speed, beyond which their p-k iteration may not converge (Goland
+  // 3 + 3 at 0.02 b omega_alpha).
+  if (!range) range = Interval{(c.strip ? 0.1 : 0.02) * ub, 40.0 * ub};
   check_speeds(c, fmt::format("--speed-range {}:{}", range->low, range->high), {range->low, range->high});
 
   const LinearAnalysis analysis = c.strip ? analyse_linear_strip(c, *range) : analyse_linear(c.model, *range);

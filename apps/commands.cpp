@@ -48,6 +48,7 @@ struct SimulateArguments {
   std::string integrator = "cvode";
   std::string out;
   std::string plot;
+  std::string stations_out;
 };
 
 std::string stability_line(const FloquetResult& f) {
@@ -65,7 +66,11 @@ int run_simulate(const SimulateArguments& a) {
   const std::optional<double> duration = a.duration.get();
   const Case c = a.input.load();
   const double speed = run_speed(c, a.speed);
-  check_outputs({{"CASE", a.input.path}}, {{"--out", a.out}, {"--plot", a.plot}});
+  check_outputs({{"CASE", a.input.path}}, {{"--out", a.out}, {"--plot", a.plot}, {"--stations-out", a.stations_out}});
+  if (!a.stations_out.empty() && !c.strip) {
+    throw UsageError(fmt::format("--stations-out '{}': {} has no span stations (strip theory: aero.spanwise = \"strip\")",
+                                 a.stations_out, a.input.path));
+  }
   if (!a.plot.empty()) check_plot_target("--plot", a.plot);
 
   SimulationOptions options = simulation_options_at(c, speed);
@@ -74,7 +79,7 @@ int run_simulate(const SimulateArguments& a) {
   options.allow_unstable_aero = a.allow_unstable_aero;
   options.integrator = parse_integrator(a.integrator);
   options.record_history = !a.out.empty() || !a.plot.empty();  // the plot draws the history
-  if (c.strip) return run_strip_simulate(c, speed, options, a.out, a.plot, a.json);
+  if (c.strip) return run_strip_simulate(c, speed, options, a.out, a.plot, a.stations_out, a.json);
   check_run_or_refuse(c, speed, a.speed.given(), duration.has_value(), options);
   ProgressLine progress;
   options.progress = progress.callback();
@@ -126,6 +131,10 @@ Command add_simulate(CLI::App& app) {
                     "Draw the time history (alpha, q1) and the phase portrait (q1, dq1/dt) with "
                     "gnuplot into this PNG or SVG file",
                     "FILE.png|FILE.svg");
+  add_output_option(*cmd, "--stations-out", args->stations_out,
+                    "Strip theory: write alpha, CL, CM and the stalled flag of every station at the end of the run, "
+                    "with its alpha amplitude, to this CSV file",
+                    "FILE.csv");
   cmd->add_flag("--json", args->json, "Print the summary as one JSON object");
   cmd->add_flag("--allow-unstable-aero", args->allow_unstable_aero,
                 "Run an ONERA stall set whose stall oscillator is not damped by itself");

@@ -13,6 +13,7 @@
 #include "model/aeroelastic_system.hpp"
 #include "model/static_equilibrium.hpp"
 #include "numerics/angles.hpp"
+#include "strip_static.hpp"
 
 namespace stallflutter {
 
@@ -82,10 +83,10 @@ int run_static(const StaticArguments& a) {
   const Range speeds = *a.speeds.get();  // a required option
   check_speed_count(a.speeds.flag, a.speeds.text, speeds.count, a.max_speeds);
   const Case c = a.input.load();
-  refuse_strip_theory(c, "static");
   // The groups are monotonic in U: the ends suffice.
   check_speeds(c, fmt::format("{} {}", a.speeds.flag, a.speeds.text), {speeds.from, speeds.to});
   check_outputs({{"CASE", a.input.path}}, {a.out.named()});
+  if (c.strip) return run_strip_static(c, speeds, a.out, a.json);
   const StaticSweep sweep = static_sweep(c, speeds);
   a.out.write([&](std::ostream& os) { write_static_csv(os, sweep); });
   if (a.json) {

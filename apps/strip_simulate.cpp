@@ -84,7 +84,24 @@ StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions 
     system.station_alphas(run.summary.history[r].tau, y, alpha);
     for (double& a : alpha) a *= kDegPerRad;
   }
+  run.span_m = structure.span_m;
+  if (!run.summary.final_state.empty()) {
+    const double tau_end = run.summary.end_time_s / s_per_tau;
+    system.set_regions_from_state(tau_end, run.summary.final_state);
+    run.final_stations.resize(static_cast<std::size_t>(run.stations));
+    system.station_outputs(tau_end, run.summary.final_state, run.final_stations);
+  }
   return run;
+}
+
+void write_strip_stations_csv(std::ostream& out, const StripRun& run) {
+  const StripAmplitudes a = strip_amplitudes(run);
+  out << "station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg\n";
+  for (std::size_t i = 0; i < run.final_stations.size(); ++i) {
+    const StripStationOutputs& o = run.final_stations[i];
+    out << fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{},{:.12g}\n", i + 1, run.xi[i], run.xi[i] * run.span_m,
+                       o.alpha * kDegPerRad, o.cl, o.cm, o.stalled ? 1 : 0, a.station_alpha_deg[i]);
+  }
 }
 
 void write_strip_history_csv(std::ostream& out, const StripRun& run) {
@@ -163,7 +180,7 @@ nlohmann::ordered_json strip_simulation_json(const StripRun& run) {
 }
 
 int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
-                       const std::string& plot, bool json) {
+                       const std::string& plot, const std::string& stations_out, bool json) {
   check_speeds(c, fmt::format("speed {}", speed_m_s), {speed_m_s});
   ProgressLine progress;
   SimulationOptions run_options = options;
@@ -183,6 +200,9 @@ int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions&
                                   speed_m_s, to_string(summary.outcome)));
   }
   if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_strip_history_csv(os, run); });
+  if (!stations_out.empty()) {
+    write_file_atomically(stations_out, [&](std::ostream& os) { write_strip_stations_csv(os, run); });
+  }
   if (json) {
     print_json(strip_simulation_json(run));
     return kExitOk;

@@ -28,6 +28,9 @@ struct StripRun {
   Eigen::VectorXd xi;       ///< the stations' span fractions
   /// Per station: alpha (deg) of every history row, row-major (rows x stations).
   std::vector<double> station_alpha_deg;
+  /// Every station's kinematics and loads at the end of the run (empty if it never started).
+  std::vector<StripStationOutputs> final_stations;
+  double span_m = 0.0;
 };
 
 /// Runs `c` (with c.strip set) at `speed_m_s`. options.record_history is forced on: the
@@ -49,6 +52,12 @@ struct StripAmplitudes {
 };
 StripAmplitudes strip_amplitudes(const StripRun& run);
 
+/// `--stations-out`: one row per station, root to tip:
+/// station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg — alpha, CL, CM (quarter chord) and
+/// the stalled flag at the end of the run (for a limit cycle: the point of the settled cycle
+/// where it stopped), and the station's alpha amplitude as strip_amplitudes measures it.
+void write_strip_stations_csv(std::ostream& out, const StripRun& run);
+
 /// simulation_json of the run plus strip_modes, strip_stations, stations_xi, monitor_station_xi,
 /// modal_amplitudes (q1..qn), station_alpha_amplitudes_deg and the strip equilibrium as
 /// static_equilibrium {found, q, message}; q1_amplitude, q2_amplitude are the first two modes'.
@@ -58,6 +67,6 @@ nlohmann::ordered_json strip_simulation_json(const StripRun& run);
 /// monitor station's history), prints the report or the JSON; exit code as `simulate`'s.
 /// Floquet stability is not computed for strip theory yet (the report says so).
 int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
-                       const std::string& plot, bool json);
+                       const std::string& plot, const std::string& stations_out, bool json);
 
 }  // namespace stallflutter
