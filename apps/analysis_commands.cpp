@@ -188,13 +188,12 @@ int run_hb(const HbArguments& a) {
   const std::optional<Range> amplitudes = a.amplitudes.get();
   const std::optional<double> speed = a.speed.get();
   const Case c = a.input.load();
-  if (c.model.strip_theory() || !(c.model.structure.kind != StructureKind::kCantilever ||
-                                  c.model.structure.cantilever.report_structure())) {
+  if (c.model.strip_theory()) {
     throw UsageError(fmt::format("{}: the report's HB-1 is a two-mode, one-station method and does not apply to "
                                  "strip theory (aero.spanwise = \"strip\", {} modes): HB-N (sweep --method hb, "
                                  "crosscheck) is the harmonic balance for n modes, but it does not support strip "
                                  "theory yet either; use simulate or linear",
-                                 c.source_path, c.strip ? c.strip->mode_count() : 2));
+                                 c.source_path, c.strip->mode_count()));
   }
   require_break_point_polar(c, "the report's HB needs the break-point polar (aero.polar.kind = \"break_point\"), "
                                  "its describing functions are in closed form for it");

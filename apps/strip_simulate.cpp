@@ -181,7 +181,7 @@ nlohmann::ordered_json strip_simulation_json(const StripRun& run) {
 
 int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
                        const std::string& plot, const std::string& stations_out, bool json) {
-  check_speeds(c, fmt::format("speed {}", speed_m_s), {speed_m_s});
+  check_speeds(c, fmt::format("the speed {} m/s (--speed or flow.speed_m_s)", speed_m_s), {speed_m_s});
   ProgressLine progress;
   SimulationOptions run_options = options;
   run_options.progress = progress.callback();

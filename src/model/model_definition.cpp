@@ -331,6 +331,16 @@ void check_groups(const ModelDefinition& d, Rules& r) {
   }
 }
 
+// The lowest positive natural frequency of a modal model (a rigid-body mode has none to scale
+// the reduced frequency with); that of the highest mode if all are zero.
+double lowest_elastic_frequency(const ModalModel& m) {
+  const Eigen::VectorXd omega = undamped_natural_frequencies_rad_s(m.mass, m.stiffness);
+  for (Eigen::Index k = 0; k < omega.size(); ++k) {
+    if (omega(k) > 0.0) return omega(k);
+  }
+  return omega.size() > 0 ? omega(omega.size() - 1) : 1.0;
+}
+
 }  // namespace
 
 TypicalSection resolve_typical_section(const TypicalSectionSi& si, double semi_chord_m,
@@ -370,10 +380,8 @@ bool ModelDefinition::ValidateSpeed(double speed_m_s, std::string* why) const {
   }
   const double omega_alpha = torsion_frequency_rad_s();
   const double omega_h = structure.kind == StructureKind::kCantilever ? structure.cantilever.bending_frequency_rad_s
-                         : structure.kind == StructureKind::kModal
-                             ? undamped_natural_frequencies_rad_s(structure.modal.model->mass,
-                                                                  structure.modal.model->stiffness)(0)
-                             : typical_section().frequency_ratio * omega_alpha;
+                         : structure.kind == StructureKind::kModal ? lowest_elastic_frequency(*structure.modal.model)
+                                                                   : typical_section().frequency_ratio * omega_alpha;
   for (const auto& [name, omega] : {std::pair{"omega_h b / U", omega_h}, std::pair{"omega_alpha b / U", omega_alpha}}) {
     const double k = omega * semi_chord_m() / speed_m_s;
     if (!kGroupWindow.contains(k)) {
