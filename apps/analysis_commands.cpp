@@ -22,6 +22,7 @@
 #include "model/linear_stability.hpp"
 #include "model/pk_method.hpp"
 #include "model/static_equilibrium.hpp"
+#include "model/strip_aeroelastic_system.hpp"
 #include "numerics/angles.hpp"
 
 namespace stallflutter {
@@ -279,7 +280,7 @@ LinearAnalysis analyse_linear(const ModelDefinition& m, const Interval& range) {
 }
 
 /// Strip theory (n modes, N stations): the same searches on the case's StripStructure; the stall
-/// onset needs the stalled static solution of strip theory, which the library does not have yet.
+/// onset where the largest static angle over the stations reaches the stall angle.
 LinearAnalysis analyse_linear_strip(const Case& c, const Interval& range) {
   const ModelDefinition& m = c.model;
   LinearAnalysis a;
@@ -288,7 +289,7 @@ LinearAnalysis analyse_linear_strip(const Case& c, const Interval& range) {
   a.pk = FlutterPoint::from(
       pk_flutter(*c.strip, m.aero, range.low, range.high, {.samples = kPkSamples, .relative_tolerance = 1e-10}));
   a.divergence_speed_m_s = divergence_speed(*c.strip, m.aero);
-  a.stall_onset.message = "not computed with strip theory yet";
+  a.stall_onset = strip_stall_onset_speed(*c.strip, m.aero, m.root_angle_rad, range.high);
   a.semi_chord_m = m.semi_chord_m();
   a.torsion_frequency_rad_s = m.torsion_frequency_rad_s();
   a.strip_modes = c.strip->mode_count();

@@ -60,6 +60,8 @@ int run_strip_static(const Case& c, const Range& speeds, const FileOption& out, 
     points.push_back(std::move(p));
   }
   const double divergence = divergence_speed(structure, c.model.aero);
+  // The onset may lie beyond the swept speeds; the scan stops at the divergence speed anyway.
+  const StallOnset onset = strip_stall_onset_speed(structure, c.model.aero, root, 10.0 * speeds.to);
 
   out.write([&](std::ostream& os) {
     os << "speed_m_s,found,q1,q2,alpha_deg,twist_deg,stalled";
@@ -95,7 +97,7 @@ int run_strip_static(const Case& c, const Range& speeds, const FileOption& out, 
     }
     nlohmann::ordered_json j;
     j["divergence_speed_m_s"] = finite_or_null(divergence);
-    j["stall_onset_speed_m_s"] = nullptr;
+    j["stall_onset_speed_m_s"] = onset.found() ? nlohmann::ordered_json(onset.speed_m_s) : nlohmann::ordered_json();
     j["strip_modes"] = n;
     j["strip_stations"] = stations;
     j["points"] = std::move(array);
@@ -104,8 +106,8 @@ int run_strip_static(const Case& c, const Range& speeds, const FileOption& out, 
   }
   std::string s = fmt::format("Strip theory      {} modes, {} stations; monitor station xi = {:.6g}\n", n, stations,
                               structure.xi[monitor]);
-  s += fmt::format("Divergence        {}\nStall onset       none (not computed with strip theory yet)\n",
-                   speed_text(std::isfinite(divergence), divergence));
+  s += fmt::format("Divergence        {}\nStall onset       {}\n", speed_text(std::isfinite(divergence), divergence),
+                   speed_text(onset.found(), onset.speed_m_s));
   s += fmt::format("{:>10} {:>12} {:>12} {:>10} {:>10} {:>13}  {}\n", "speed_m_s", "q1", "q2", "alpha_deg", "twist_deg",
                    "alpha_tip_deg", "stalled stations");
   for (const StripStaticPoint& p : points) {

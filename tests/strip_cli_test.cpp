@@ -224,6 +224,25 @@ TEST_F(StripCliTest, StaticTwistOfTheGolandWingIsTheClosedFormOfAUniformWingInTo
   EXPECT_EQ(p["stalled_stations"].get<int>(), 0);
 }
 
+TEST_F(StripCliTest, StallOnsetOfTheGolandWingIsWhereTheClosedFormTwistReachesTheStallAngle) {
+  // As above, alpha at the outermost station y = xi_N l is theta_R cos(lambda (l - y)) / cos(lambda l):
+  // with theta_R = 4 deg it reaches the 10 deg break point where that ratio is 2.5, found here
+  // by bisection on lambda (monotonic on (0, pi / 2l)), U = sqrt(2 lambda^2 GJ / (rho c e a0)).
+  const double gj = 0.99e6, l = 6.096, c = 1.8288, e = (0.5 - 0.34) * c / 2, a0 = 2.0 * std::numbers::pi;
+  const double y = 0.99470046749582497 * l;
+  double lo = 0.0, hi = 0.5 * std::numbers::pi / l;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::cos(mid * (l - y)) / std::cos(mid * l) < 2.5 ? lo : hi) = mid;
+  }
+  const double onset = std::sqrt(2.0 * lo * lo * gj / (1.225 * c * e * a0));
+  const nlohmann::json j = run_json({"linear", shipped_case("goland-wing.toml"), "--set", "geometry.root_angle_deg=4",
+                                     "--set", "aero.polar.kind=\"break_point\"", "--set",
+                                     "structure.cantilever.torsion_modes=8"});
+  // The Ritz twist to 1e-4 (above) moves the onset by about as much relative.
+  EXPECT_NEAR(j["stall_onset_speed_m_s"].get<double>(), onset, 2e-4 * onset);
+}
+
 TEST_F(StripCliTest, CommandsWithoutStripTheoryRefuseAStripCaseAndHb1PointsToHbN) {
   const std::string strip = shipped_case("stall-flutter-strip.toml");
   for (const char* command : {"sweep", "crosscheck"}) {

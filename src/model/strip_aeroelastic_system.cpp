@@ -4,6 +4,10 @@
 #include <cmath>
 #include <numbers>
 
+#include <fmt/format.h>
+
+#include "model/linear_stability.hpp"
+#include "numerics/bracketing.hpp"
 #include "numerics/damped_newton.hpp"
 #include "numerics/finite.hpp"
 
@@ -285,6 +289,49 @@ StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const 
   out.iterations = summary.iterations;
   out.message = summary.BriefReport();
   system.steady_state(out.q);  // the regions of the result
+  return out;
+}
+
+StallOnset strip_stall_onset_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                   double root_angle_rad, double speed_max_m_s, const BracketingOptions& options) {
+  StallOnset out;
+  const double stall = make_static_deviation(aero).stall_angle();
+  const double top = std::min(speed_max_m_s, divergence_speed(structure, aero));
+  const Eigen::Index n = structure.mode_count();
+  std::vector<double> alpha(static_cast<std::size_t>(structure.station_count()));
+  // max_s |alpha_s| - stall at speed u, or +1 (past) where no equilibrium exists.
+  auto excess = [&](double u) {
+    StripAeroelasticSystem system(structure, aero, root_angle_rad, u);
+    const StripEquilibrium eq = strip_static_equilibrium(system, Eigen::VectorXd::Zero(n));
+    if (!eq.found) return 1.0;
+    system.station_alphas(0.0, system.steady_state(eq.q), alpha);
+    double largest = 0.0;
+    for (double a : alpha) largest = std::max(largest, std::abs(a));
+    return largest - stall;
+  };
+  if (std::abs(root_angle_rad) >= stall) {
+    out.termination = BracketingTermination::kPositiveAtLow;
+    out.message = "the root angle is already beyond the stall angle: stalled at every speed, no onset speed";
+    return out;
+  }
+  const BracketingResult crossing = find_first_crossing(excess, 1e-3 * top, 0.999 * top, options);
+  out.termination = crossing.termination;
+  switch (crossing.termination) {
+    case BracketingTermination::kFound:
+      out.speed_m_s = crossing.root;
+      out.message = fmt::format("the largest static angle of attack reaches the stall angle at {:.6g} m/s", out.speed_m_s);
+      break;
+    case BracketingTermination::kPositiveAtLow:
+      out.message = fmt::format("the static angle of attack is past the stall angle already at {:.6g} m/s, the lower "
+                                "end of the scan",
+                                crossing.x_failed);
+      break;
+    case BracketingTermination::kNoSignChange:
+      out.message = fmt::format("the static angle of attack stays below the stall angle up to {:.6g} m/s", top);
+      break;
+    default:
+      out.message = fmt::format("the stall-onset search failed: {}", crossing.message);
+  }
   return out;
 }
 

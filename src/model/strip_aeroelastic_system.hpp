@@ -36,6 +36,7 @@
 #include "model/model_definition.hpp"
 #include "model/onera_coefficients.hpp"
 #include "model/static_deviation.hpp"
+#include "model/static_equilibrium.hpp"  // StallOnset
 #include "model/strip_structure.hpp"
 #include "numerics/piecewise_ode_system.hpp"
 
@@ -165,5 +166,12 @@ struct StripEquilibrium {
   int iterations = 0;
 };
 StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const Eigen::VectorXd& start);
+
+/// The speed at which the largest static angle of attack over the stations (strip_static_equilibrium)
+/// reaches the stall angle: stall_onset_speed's search (a scan of [1e-3, 0.999] times the
+/// divergence speed, or `speed_max_m_s` if lower, then bisection) for strip theory.
+StallOnset strip_stall_onset_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                   double root_angle_rad, double speed_max_m_s,
+                                   const BracketingOptions& options = {.samples = 400});
 
 }  // namespace stallflutter
