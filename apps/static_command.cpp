@@ -13,6 +13,7 @@
 #include "model/aeroelastic_system.hpp"
 #include "model/static_equilibrium.hpp"
 #include "numerics/angles.hpp"
+#include "strip_static.hpp"
 
 namespace stallflutter {
 
@@ -85,6 +86,7 @@ int run_static(const StaticArguments& a) {
   // The groups are monotonic in U: the ends suffice.
   check_speeds(c, fmt::format("{} {}", a.speeds.flag, a.speeds.text), {speeds.from, speeds.to});
   check_outputs({{"CASE", a.input.path}}, {a.out.named()});
+  if (c.strip) return run_strip_static(c, speeds, a.out, a.json);
   const StaticSweep sweep = static_sweep(c, speeds);
   a.out.write([&](std::ostream& os) { write_static_csv(os, sweep); });
   if (a.json) {

@@ -4,6 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include <fmt/format.h>
+
+#include "model/linear_stability.hpp"
+#include "numerics/bracketing.hpp"
+#include "numerics/damped_newton.hpp"
 #include "numerics/finite.hpp"
 
 namespace stallflutter {
@@ -247,6 +252,87 @@ Eigen::MatrixXd StripAeroelasticSystem::linear_state_matrix() const {
     for (std::size_t i = 0; i < size_; ++i) a(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = f1[i] - f0[i];
   }
   return a;
+}
+
+StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const Eigen::VectorXd& start) {
+  const Eigen::Index n = system.modes();
+  std::vector<double> ydot(system.state_size());
+  auto residual = [&](const Eigen::VectorXd& q, Eigen::VectorXd& f) {
+    const std::vector<double> y = system.steady_state(q);
+    if (!system.rhs(0.0, y, ydot)) return false;
+    f = Eigen::Map<const Eigen::VectorXd>(ydot.data() + n, n);
+    return f.allFinite();
+  };
+  DampedNewtonProblem problem;
+  problem.residual = residual;
+  problem.jacobian = [&](const Eigen::VectorXd& q, Eigen::MatrixXd& j) {
+    j.resize(n, n);
+    Eigen::VectorXd plus, minus, x = q;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double h = 1e-6 * (1.0 + std::abs(q[k]));
+      x[k] = q[k] + h;
+      if (!residual(x, plus)) return false;
+      x[k] = q[k] - h;
+      if (!residual(x, minus)) return false;
+      x[k] = q[k];
+      j.col(k) = (plus - minus) / (2.0 * h);
+    }
+    return true;
+  };
+  DampedNewtonOptions options;
+  options.residual_tolerance = 1e-12;
+  options.step_tolerance = 1e-12;
+  StripEquilibrium out;
+  out.q = start;
+  const DampedNewtonSummary summary = solve_damped_newton(options, problem, out.q);
+  out.found = summary.converged();
+  out.iterations = summary.iterations;
+  out.message = summary.BriefReport();
+  system.steady_state(out.q);  // the regions of the result
+  return out;
+}
+
+StallOnset strip_stall_onset_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                   double root_angle_rad, double speed_max_m_s, const BracketingOptions& options) {
+  StallOnset out;
+  const double stall = make_static_deviation(aero).stall_angle();
+  const double top = std::min(speed_max_m_s, divergence_speed(structure, aero));
+  const Eigen::Index n = structure.mode_count();
+  std::vector<double> alpha(static_cast<std::size_t>(structure.station_count()));
+  // max_s |alpha_s| - stall at speed u, or +1 (past) where no equilibrium exists.
+  auto excess = [&](double u) {
+    StripAeroelasticSystem system(structure, aero, root_angle_rad, u);
+    const StripEquilibrium eq = strip_static_equilibrium(system, Eigen::VectorXd::Zero(n));
+    if (!eq.found) return 1.0;
+    system.station_alphas(0.0, system.steady_state(eq.q), alpha);
+    double largest = 0.0;
+    for (double a : alpha) largest = std::max(largest, std::abs(a));
+    return largest - stall;
+  };
+  if (std::abs(root_angle_rad) >= stall) {
+    out.termination = BracketingTermination::kPositiveAtLow;
+    out.message = "the root angle is already beyond the stall angle: stalled at every speed, no onset speed";
+    return out;
+  }
+  const BracketingResult crossing = find_first_crossing(excess, 1e-3 * top, 0.999 * top, options);
+  out.termination = crossing.termination;
+  switch (crossing.termination) {
+    case BracketingTermination::kFound:
+      out.speed_m_s = crossing.root;
+      out.message = fmt::format("the largest static angle of attack reaches the stall angle at {:.6g} m/s", out.speed_m_s);
+      break;
+    case BracketingTermination::kPositiveAtLow:
+      out.message = fmt::format("the static angle of attack is past the stall angle already at {:.6g} m/s, the lower "
+                                "end of the scan",
+                                crossing.x_failed);
+      break;
+    case BracketingTermination::kNoSignChange:
+      out.message = fmt::format("the static angle of attack stays below the stall angle up to {:.6g} m/s", top);
+      break;
+    default:
+      out.message = fmt::format("the stall-onset search failed: {}", crossing.message);
+  }
+  return out;
 }
 
 }  // namespace stallflutter

@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "model/aeroelastic_system.hpp"  // StationOutputs
@@ -35,6 +36,7 @@
 #include "model/model_definition.hpp"
 #include "model/onera_coefficients.hpp"
 #include "model/static_deviation.hpp"
+#include "model/static_equilibrium.hpp"  // StallOnset
 #include "model/strip_structure.hpp"
 #include "numerics/piecewise_ode_system.hpp"
 
@@ -149,5 +151,27 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
   mutable double alpha_u_ = 0.0, alpha_u_rate_ = 0.0;
   mutable std::uint64_t rhs_calls_ = 0;
 };
+
+/// The static equilibrium of strip theory at the system's speed: the modal displacement q at
+/// which the state at rest, steady_state(q) (lags and stall parts at their steady values of each
+/// station's alpha), has no acceleration: K(U) q = sum_s w_s [H_s CL_s + 2 Theta_s CM_s] with the
+/// static loads CL_s = a0L alpha_s - dCL(alpha_s), CM_s likewise (the stall part included, so
+/// that stalled stations sit on the polar). Damped Newton (numerics/damped_newton.hpp) on the
+/// n accelerations, from `start`, with a central-difference Jacobian (the residual is piecewise
+/// linear in q: exact but across a node). On return the system's regions are those of q.
+struct StripEquilibrium {
+  bool found = false;
+  std::string message;  ///< one sentence: how it converged, or why not
+  Eigen::VectorXd q;    ///< the equilibrium (the last iterate if not found)
+  int iterations = 0;
+};
+StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const Eigen::VectorXd& start);
+
+/// The speed at which the largest static angle of attack over the stations (strip_static_equilibrium)
+/// reaches the stall angle: stall_onset_speed's search (a scan of [1e-3, 0.999] times the
+/// divergence speed, or `speed_max_m_s` if lower, then bisection) for strip theory.
+StallOnset strip_stall_onset_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
+                                   double root_angle_rad, double speed_max_m_s,
+                                   const BracketingOptions& options = {.samples = 400});
 
 }  // namespace stallflutter
