@@ -23,6 +23,7 @@
 #include "numerics/angles.hpp"
 #include "sections.hpp"
 #include "simulation/time_simulation.hpp"
+#include "stability/floquet.hpp"
 #include "studies/bifurcation_study.hpp"
 
 namespace stallflutter::validation {
@@ -112,6 +113,75 @@ struct RigSetting {
   double low_m_s, high_m_s;  // the study's range, around the measured speeds
   double bistable_m_s;       // a speed between the fold and the Hopf point for the time domain
 };
+
+/// Pitch freeplay: HB-N's convergence in N on the shipped freeplay section's cycle, against
+/// the tightly settled time-domain cycle, and its Floquet stability by both methods.
+void freeplay(Report& r, const fs::path& root) {
+  const Case c = load(root, "freeplay-section");
+  const double speed = *c.speed_m_s;
+  SimulationOptions o = c.simulation;
+  o.record_history = false;
+  o.settle_tolerance = 1e-9;
+  o.spectrum_periods = 2;
+  o.harmonic_samples = 512;
+  o.cvode.tolerances.relative = 1e-10;
+  o.cvode.tolerances.absolute = 1e-12;
+  const SimulationSummary td = simulate(c.model, speed, c.disturbance, o);
+  r.line("**Freeplay in pitch** (`cases/freeplay-section.toml`: the Lee-Price-Wong section with a 1 deg gap and no");
+  r.line(fmt::format("stiffness inside it, a synthetic case; {:.1f} m/s = U / (b omega_alpha), below the gapless section's", speed));
+  r.line("flutter speed 6.2851). The cycle crosses the gap's corners four times a period; the pitch spring's force has");
+  r.line("corners there, so the harmonics of the motion fall algebraically and so does HB-N's error (here against the");
+  r.line("time-domain cycle settled to 1e-9 with CVODE at rtol 1e-10: its own error is below 1e-8). The observed");
+  r.line("order is log2 of the error's ratio between N and 2N. Checks: HB-32 within 1e-6 of the time domain in");
+  r.line("frequency and in q2's first harmonic; the order between 2 and 6 (algebraic: the smooth spring's section");
+  r.line("above gains orders of magnitude per doubling).");
+  r.line();
+  r.line("| N | frequency - TD (relative) | order | q2 first harmonic - TD (relative) | order |");
+  r.line("| --- | --- | --- | --- | --- |");
+  if (td.outcome != Outcome::kLimitCycle) {
+    r.line(fmt::format("| the time domain did not settle: {} | | | | **FAIL** |", td.termination));
+    r.check("freeplay time-domain cycle", NAN, 0.0);
+    return;
+  }
+  double last_f = NAN, last_a = NAN, order_f = NAN, f32 = NAN, a32 = NAN;
+  HbnSolution guess;
+  for (const int n : {4, 8, 16, 32}) {
+    HbnOptions ho;
+    ho.harmonics = n;
+    const HarmonicBalanceN hbn(c.model, speed, ho);
+    const HbnResult x = hbn.solve(n == 4 ? hbn.guess_from_samples(td.cycle.samples, td.cycle.reduced_frequency)
+                                         : guess.resized(n));
+    if (!x.converged()) {
+      r.line(fmt::format("| {} | {} | | | |", n, x.BriefReport()));
+      continue;
+    }
+    guess = x.solution;
+    const double ef = std::abs(relative(x.frequency_hz, td.cycle.frequency_hz));
+    const double ea = std::abs(relative(x.q2_amplitude, td.cycle.q2.first_harmonic));
+    const double of = std::log2(last_f / ef), oa = std::log2(last_a / ea);
+    r.line(fmt::format("| {} | {:.2e} | {} | {:.2e} | {} |", n, ef, std::isfinite(of) ? fmt::format("{:.2f}", of) : "",
+                       ea, std::isfinite(oa) ? fmt::format("{:.2f}", oa) : ""));
+    if (n == 32) {
+      f32 = ef;
+      a32 = ea;
+      order_f = of;
+    }
+    last_f = ef;
+    last_a = ea;
+  }
+  r.line();
+  const FloquetResult full = floquet_multipliers(c.model, speed, td.cycle, FloquetOptions{.method = FloquetMethod::kFullMonodromy});
+  const FloquetResult krylov = floquet_multipliers(c.model, speed, td.cycle, FloquetOptions{});
+  r.line(fmt::format("HB-32 against the time domain: frequency {:.1e} ({}), q2 {:.1e} ({}); observed order from 16 to 32 "
+                     "{:.2f} ({}). Floquet (saltation at every corner crossing; the field is continuous there, so it is the "
+                     "identity): the largest nontrivial multiplier {:.8f} (full monodromy), {:.8f} (Krylov), {:.1e} apart ({}).",
+                     f32, r.check("freeplay HB-32 frequency", f32, 1e-6), a32, r.check("freeplay HB-32 amplitude", a32, 1e-6),
+                     order_f, r.check("freeplay algebraic order", order_f >= 2.0 && order_f <= 6.0 ? 0.0 : 1.0, 0.0),
+                     full.largest_nontrivial_modulus, krylov.largest_nontrivial_modulus,
+                     krylov.largest_nontrivial_modulus - full.largest_nontrivial_modulus,
+                     r.check("freeplay Floquet methods", krylov.largest_nontrivial_modulus - full.largest_nontrivial_modulus, 1e-7)));
+  r.line();
+}
 
 }  // namespace
 
@@ -351,6 +421,7 @@ void bristol_rig(Report& r, const fs::path& root, const fs::path& data) {
                        hopf_pred - hopf_meas));
   }
   r.line();
+  freeplay(r, root);
   r.line("![Bristol rig model 1](figures/bristol_model_1.png)");
   r.line();
   r.line("![Bristol rig model 2](figures/bristol_model_2.png)");

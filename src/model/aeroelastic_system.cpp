@@ -268,6 +268,19 @@ Eigen::MatrixXd AeroelasticSystem::linear_state_matrix() const {
   return a;
 }
 
+Eigen::Matrix2d AeroelasticSystem::tangent_stiffness(const Eigen::Vector2d& q0) const {
+  // The restoring force beyond K q is diag(K) (c2 q^2 + c3 q^3), or K_22 times the freeplay
+  // region's extra slope (-1 inside the gap, 0 beyond) in pitch.
+  Eigen::Matrix2d k = stiffness_;
+  const StructuralModel& st = structure_;
+  if (nonlinear_stiffness_) {
+    k.diagonal() += stiffness_.diagonal().cwiseProduct(
+        (2.0 * st.quadratic_stiffness + 3.0 * st.cubic_stiffness.cwiseProduct(q0)).cwiseProduct(q0));
+  }
+  if (pitch_freeplay_) k(1, 1) += stiffness_(1, 1) * freeplay_extra_slope_;
+  return k;
+}
+
 Eigen::MatrixXd AeroelasticSystem::linear_state_matrix(const Eigen::Vector2d& q0) const {
   Eigen::MatrixXd a = linear_state_matrix();
   if (nonlinear_stiffness_) {

@@ -134,6 +134,9 @@ class AeroelasticSystem final : public OdeSystem {
   /// The same linearised about the modal displacement q0 (an equilibrium): a polynomial spring's
   /// tangent stiffness there, K (1 + 2 c2 q0 + 3 c3 q0^2) per mode, instead of K.
   [[nodiscard]] Eigen::MatrixXd linear_state_matrix(const Eigen::Vector2d& q0) const;
+  /// K(U) linearised about q0: K diag(1 + 2 c2 q0 + 3 c3 q0^2) with a polynomial spring, the
+  /// pitch stiffness of the freeplay region held with freeplay; K(U) otherwise.
+  [[nodiscard]] Eigen::Matrix2d tangent_stiffness(const Eigen::Vector2d& q0) const;
 
   // Quantities the static and linear analyses use.
   [[nodiscard]] const Eigen::Matrix2d& stiffness() const { return stiffness_; }  ///< K(U)

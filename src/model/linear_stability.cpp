@@ -51,14 +51,19 @@ FlutterSearch flutter_search(const std::function<LinearRoot(double)>& least_damp
 
 }  // namespace
 
-Eigen::MatrixXd linear_state_matrix_about_equilibrium(AeroelasticSystem& system) {
-  if (!system.pitch_freeplay() && !system.structure().nonlinear_stiffness) return system.linear_state_matrix();
+Eigen::Vector2d linearisation_point(AeroelasticSystem& system) {
+  if (!system.pitch_freeplay() && !system.structure().nonlinear_stiffness) return Eigen::Vector2d::Zero();
   // About the static equilibrium: the tangent stiffness of a polynomial spring there, or the
   // pitch stiffness of the freeplay region it lies in (on a corner, Freeplay::region's side:
   // the gap at the lower corner, the spring at the upper).
   const StaticEquilibrium eq = solve_static_equilibrium(system, 0.5 * std::numbers::pi);
   const Eigen::Vector2d q0 = eq.found() ? eq.q : Eigen::Vector2d::Zero();
   if (system.pitch_freeplay()) system.set_freeplay_region(system.structure().freeplay.region(q0[1]));
+  return q0;
+}
+
+Eigen::MatrixXd linear_state_matrix_about_equilibrium(AeroelasticSystem& system) {
+  const Eigen::Vector2d q0 = linearisation_point(system);
   return system.linear_state_matrix(q0);
 }
 

@@ -32,9 +32,12 @@ struct LinearRoot {
 /// side, and solve_static_equilibrium's message says it lies on the corner).
 std::vector<LinearRoot> linear_roots(const ModelDefinition& definition, double speed_m_s);
 
-/// The unstalled state matrix of `system` about its static equilibrium as linear_roots takes it
-/// (setting the freeplay region of `system`); without a structural nonlinearity, simply
-/// system.linear_state_matrix() (the equilibrium does not enter it).
+/// Where linear_roots and p-k linearise a structural nonlinearity: the static equilibrium's
+/// modal displacement (zero if there is none, or without a structural nonlinearity, which the
+/// equilibrium does not enter); sets the freeplay region of `system` to the equilibrium's.
+Eigen::Vector2d linearisation_point(AeroelasticSystem& system);
+
+/// The unstalled state matrix of `system` about linearisation_point(system).
 Eigen::MatrixXd linear_state_matrix_about_equilibrium(AeroelasticSystem& system);
 
 /// The least-damped root with a frequency above `min_frequency_hz`.

@@ -130,8 +130,10 @@ PkFlutter pk_flutter_of(const RootsAt& pk_roots_at, double semi_chord_m, double 
 
 std::vector<PkRoot> pk_roots(const ModelDefinition& definition, double speed_m_s,
                              const std::vector<Complex>& start, const CirculationFunction& circulation) {
-  const AeroelasticSystem s(definition, speed_m_s);
-  const PkMatrices<Eigen::Matrix2d> matrices = matrices_of(s);
+  AeroelasticSystem s(definition, speed_m_s);
+  PkMatrices<Eigen::Matrix2d> matrices = matrices_of(s);
+  // A structural nonlinearity linearised where the eigenvalues linearise it (linear_roots).
+  if (definition.nonlinear_structure()) matrices.stiffness = s.tangent_stiffness(linearisation_point(s));
   std::vector<PkRoot> out;
   for (int i = 0; i < 2; ++i) {
     const Complex p0 = start.size() == 2
