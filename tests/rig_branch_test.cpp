@@ -151,6 +151,25 @@ TEST(RigBranch, TheBranchFromTheHopfPointIsUnstableDownToItsFoldAndStableBeyondA
   EXPECT_NEAR(settled.cycle.q2.first_harmonic, branch_q2, 1e-4 * branch_q2 + 1e-5);
 }
 
+TEST(RigBranch, WithPitchFreeplayAndNoTimeDomainCycleTheStudySaysThereIsNoStartAndWhy) {
+  // The freeplay section at 1.5 to 4 m/s, where its time domain does not settle (its motion is
+  // aperiodic there): the branch would have to start at the gap's flutter point, which the study
+  // does not do; it must say so rather than start from a wrong cycle.
+  const Case c = load_case(std::string(STALLFLUTTER_SOURCE_DIR) + "/cases/freeplay-section.toml",
+                           {"simulation.duration_s=200"});
+  BifurcationStudyOptions o;
+  o.speed_min_m_s = 1.5;
+  o.speed_max_m_s = 4.0;
+  o.speed_count = 2;
+  o.method = BifurcationMethod::kHarmonicBalance;
+  o.simulation = simulation_options_at(c, 1.5);
+  o.disturbance = c.disturbance;
+  const BifurcationStudy s = run_bifurcation_study(c.model, o);
+  ASSERT_EQ(s.angles.size(), 1u);
+  EXPECT_EQ(s.angles[0].termination, BifurcationTermination::kNoStart);
+  EXPECT_NE(s.angles[0].message.find("pitch freeplay"), std::string::npos) << s.angles[0].message;
+}
+
 TEST(RigBranch, AboutATwistedEquilibriumTheLinearisationIsTheRightHandSidesJacobian) {
   // Model 1 with its elastic axis moved aft of the quarter chord (a_h = -0.3; at -0.5 the lift
   // has no arm) at 3 deg root angle and 15 m/s: the lift twists the section nose up, and the

@@ -1,4 +1,6 @@
 #include "model/static_equilibrium.hpp"
+
+#include "model/stall_onset_search.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/bracketing.hpp"
 #include "numerics/damped_newton.hpp"
@@ -212,7 +214,6 @@ double divergence_speed(const ModelDefinition& definition) {
 
 StallOnset stall_onset_speed(const ModelDefinition& definition, double speed_max_m_s,
                              const BracketingOptions& options) {
-  StallOnset out;
   const double stall = make_static_deviation(definition.aero).stall_angle();
   const double top = std::min(speed_max_m_s, divergence_speed(definition));
   // |alpha_ref| - stall at speed u, or +1 (past) where no equilibrium exists.
@@ -221,24 +222,32 @@ StallOnset stall_onset_speed(const ModelDefinition& definition, double speed_max
     const StaticEquilibrium eq = solve_static_equilibrium(system, 0.5 * std::numbers::pi);
     return eq.found() ? std::abs(eq.alpha_reference) - stall : 1.0;
   };
-  if (std::abs(definition.root_angle_rad) >= stall) {
+  return search_stall_onset(excess, definition.root_angle_rad, stall, top, options, "the static angle of attack");
+}
+
+
+StallOnset search_stall_onset(const std::function<double(double)>& excess, double root_angle_rad,
+                              double stall_angle_rad, double top_m_s, const BracketingOptions& options,
+                              const char* where) {
+  StallOnset out;
+  if (std::abs(root_angle_rad) >= stall_angle_rad) {
     out.termination = BracketingTermination::kPositiveAtLow;  // stalled at every speed: no onset
     out.message = "the root angle is already beyond the stall angle: stalled at every speed, no onset speed";
     return out;
   }
-  const BracketingResult crossing = find_first_crossing(excess, 1e-3 * top, 0.999 * top, options);
+  const BracketingResult crossing = find_first_crossing(excess, 1e-3 * top_m_s, 0.999 * top_m_s, options);
   out.termination = crossing.termination;
   switch (crossing.termination) {
     case BracketingTermination::kFound:
       out.speed_m_s = crossing.root;
-      out.message = fmt::format("the static angle of attack reaches the stall angle at {:.6g} m/s", out.speed_m_s);
+      out.message = fmt::format("{} reaches the stall angle at {:.6g} m/s", where, out.speed_m_s);
       return out;
     case BracketingTermination::kPositiveAtLow:
-      out.message = fmt::format("the static angle of attack is past the stall angle already at {:.6g} m/s, "
-                                "the lower end of the scan", crossing.x_failed);
+      out.message = fmt::format("{} is past the stall angle already at {:.6g} m/s, the lower end of the scan", where,
+                                crossing.x_failed);
       return out;
     case BracketingTermination::kNoSignChange:
-      out.message = fmt::format("the static angle of attack stays below the stall angle up to {:.6g} m/s", top);
+      out.message = fmt::format("{} stays below the stall angle up to {:.6g} m/s", where, top_m_s);
       return out;
     default:
       out.message = fmt::format("the stall-onset search failed: {}", crossing.message);

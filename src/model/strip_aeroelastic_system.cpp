@@ -1,5 +1,7 @@
 #include "model/strip_aeroelastic_system.hpp"
 
+#include "model/stall_onset_search.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -294,7 +296,6 @@ StripEquilibrium strip_static_equilibrium(StripAeroelasticSystem& system, const 
 
 StallOnset strip_stall_onset_speed(const StripStructure& structure, const AerodynamicsDefinition& aero,
                                    double root_angle_rad, double speed_max_m_s, const BracketingOptions& options) {
-  StallOnset out;
   const double stall = make_static_deviation(aero).stall_angle();
   const double top = std::min(speed_max_m_s, divergence_speed(structure, aero));
   const Eigen::Index n = structure.mode_count();
@@ -309,30 +310,7 @@ StallOnset strip_stall_onset_speed(const StripStructure& structure, const Aerody
     for (double a : alpha) largest = std::max(largest, std::abs(a));
     return largest - stall;
   };
-  if (std::abs(root_angle_rad) >= stall) {
-    out.termination = BracketingTermination::kPositiveAtLow;
-    out.message = "the root angle is already beyond the stall angle: stalled at every speed, no onset speed";
-    return out;
-  }
-  const BracketingResult crossing = find_first_crossing(excess, 1e-3 * top, 0.999 * top, options);
-  out.termination = crossing.termination;
-  switch (crossing.termination) {
-    case BracketingTermination::kFound:
-      out.speed_m_s = crossing.root;
-      out.message = fmt::format("the largest static angle of attack reaches the stall angle at {:.6g} m/s", out.speed_m_s);
-      break;
-    case BracketingTermination::kPositiveAtLow:
-      out.message = fmt::format("the static angle of attack is past the stall angle already at {:.6g} m/s, the lower "
-                                "end of the scan",
-                                crossing.x_failed);
-      break;
-    case BracketingTermination::kNoSignChange:
-      out.message = fmt::format("the static angle of attack stays below the stall angle up to {:.6g} m/s", top);
-      break;
-    default:
-      out.message = fmt::format("the stall-onset search failed: {}", crossing.message);
-  }
-  return out;
+  return search_stall_onset(excess, root_angle_rad, stall, top, options, "the largest static angle of attack");
 }
 
 }  // namespace stallflutter

@@ -33,13 +33,8 @@ struct SpeedRange {
 /// max over pitch and plunge of |c2| A + |c3| A^2 = 0.1 (both modal amplitudes taken as A):
 /// small enough that the branch is within Newton's reach of the flutter mode (U - U_H = O(A^2)),
 /// large enough that the continuation's first steps, a quarter of A, keep clear of the
-/// equilibrium (A = 0, which solves HB-N at every speed). With pitch freeplay instead, 1.2
-/// times the corner's distance from zero pitch: just past it, where the spring begins to act
-/// (the linear flutter point is then the gap's, about which F = 0).
+/// equilibrium (A = 0, which solves HB-N at every speed). Zero without a polynomial spring.
 double start_amplitude(const TypicalSection& s) {
-  if (s.pitch_freeplay_gap_rad > 0.0) {
-    return 1.2 * (std::abs(s.pitch_freeplay_offset_rad) + 0.5 * s.pitch_freeplay_gap_rad);
-  }
   double best = 0.0;
   for (const auto& [c2, c3] : {std::pair{s.pitch_c2_per_rad, s.pitch_c3_per_rad2}, std::pair{s.plunge_c2, s.plunge_c3}}) {
     const double a = std::abs(c2), b = std::abs(c3);
@@ -62,6 +57,11 @@ double start_amplitude(const TypicalSection& s) {
 std::optional<HbnResult> solve_at_flutter_point(const ModelDefinition& model, int harmonics, std::string& why) {
   HbnOptions options;
   options.harmonics = harmonics;
+  if (model.typical_section().pitch_freeplay()) {
+    why = "with pitch freeplay the branch starts only from a time-domain cycle (at the gap's flutter point the "
+          "cycle's amplitude is the half-gap and its speed is not determined by the flutter mode)";
+    return std::nullopt;
+  }
   if (model.nonlinear_structure()) {
     const double ub = model.torsion_frequency_rad_s() * model.semi_chord_m();
     const HbnResult r = solve_hbn_from_hopf_point(model, kFlutterSearchLow * ub, kFlutterSearchHigh * ub,
@@ -111,10 +111,9 @@ void continue_through(const ModelDefinition& model, double speed, const HbnSolut
   o.harmonics = harmonics;
   o.alpha_limit_deg = alpha_limit_deg;
   o.stability = true;
-  // A structural nonlinearity's cycles are measured against its start amplitude (a polynomial
-  // spring: where it is 10 % nonlinear; freeplay: just past the corner), q1's in the start's
-  // proportion to q2.
-  if (model.nonlinear_structure()) {
+  // A polynomial spring's cycles are measured against the amplitude at which it is 10 %
+  // nonlinear, q1's in the start's proportion to q2.
+  if (model.nonlinear_structure() && start_amplitude(model.typical_section()) > 0.0) {
     o.q2_scale = start_amplitude(model.typical_section());
     const double q1_per_q2 = start.first_harmonic(start.q1) / start.first_harmonic(start.q2);
     o.q1_scale = std::isfinite(q1_per_q2) && q1_per_q2 > 0.0 ? q1_per_q2 * o.q2_scale : o.q2_scale;
