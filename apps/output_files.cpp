@@ -273,19 +273,23 @@ void install_interrupt_cleanup() {
   for (int s : {SIGINT, SIGTERM, SIGHUP, SIGXFSZ}) ::sigaction(s, &action, nullptr);
 }
 
-void write_history_csv(std::ostream& out, const std::vector<HistoryRow>& history) {
-  out << kHistoryCsvHeader << '\n';
-  fmt::memory_buffer line;
+void append_history_fields(std::string& line, const HistoryRow& r) {
   // "+ 0.0" turns a negative zero into 0: "-0" is a valid number but looks like a sign bug.
   auto z = [](double v) { return v + 0.0; };
+  fmt::format_to(std::back_inserter(line),
+                 "{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},"
+                 "{:.12g},{:.12g},{:.12g}",
+                 z(r.t_s), z(r.tau), z(r.q1), z(r.q2), z(r.q1_rate_per_s), z(r.q2_rate_per_s), z(r.h_m),
+                 z(r.theta_deg), z(r.alpha_deg), z(r.cl), z(r.cm), z(r.cl2), z(r.cm2));
+}
+
+void write_history_csv(std::ostream& out, const std::vector<HistoryRow>& history) {
+  out << kHistoryCsvHeader << '\n';
+  std::string line;
   for (const HistoryRow& r : history) {
     line.clear();
-    fmt::format_to(
-        std::back_inserter(line),
-        "{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},"
-        "{:.12g},{:.12g},{:.12g}\n",
-        z(r.t_s), z(r.tau), z(r.q1), z(r.q2), z(r.q1_rate_per_s), z(r.q2_rate_per_s), z(r.h_m),
-        z(r.theta_deg), z(r.alpha_deg), z(r.cl), z(r.cm), z(r.cl2), z(r.cm2));
+    append_history_fields(line, r);
+    line += '\n';
     out.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
 }

@@ -76,4 +76,8 @@ inline constexpr std::string_view kHistoryCsvHeader =
 /// Writes the header and one row per sample, numbers with 12 significant digits.
 void write_history_csv(std::ostream& out, const std::vector<HistoryRow>& history);
 
+/// Appends the kHistoryCsvHeader fields of one row to `line` (no newline), as write_history_csv
+/// writes them: for writers that add columns after them.
+void append_history_fields(std::string& line, const HistoryRow& row);
+
 }  // namespace stallflutter

@@ -113,17 +113,14 @@ void write_strip_history_csv(std::ostream& out, const StripRun& run) {
   for (std::size_t k = 3; k <= n; ++k) out << ",q" << k;
   for (std::size_t k = 3; k <= n; ++k) out << ",q" << k << "_rate_per_s";
   out << ",alpha_tip_deg,alpha_monitor_deg\n";
-  fmt::memory_buffer line;
+  std::string line;
   auto z = [](double v) { return v + 0.0; };  // no "-0"
   for (std::size_t r = 0; r < run.summary.history.size(); ++r) {
     const HistoryRow& h = run.summary.history[r];
     const double* y = run.summary.history_states.data() + r * size;
     const double s_per_tau = h.tau > 0.0 ? h.t_s / h.tau : 0.0;
     line.clear();
-    fmt::format_to(std::back_inserter(line),
-                   "{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}",
-                   z(h.t_s), z(h.tau), z(h.q1), z(h.q2), z(h.q1_rate_per_s), z(h.q2_rate_per_s), z(h.h_m),
-                   z(h.theta_deg), z(h.alpha_deg), z(h.cl), z(h.cm), z(h.cl2), z(h.cm2));
+    append_history_fields(line, h);
     for (std::size_t k = 2; k < n; ++k) fmt::format_to(std::back_inserter(line), ",{:.12g}", z(y[k]));
     // Rates per second: dq/dt = dq/dtau / (b / U); the first row (tau = 0) takes the ratio of the second.
     const double per_tau = s_per_tau > 0.0 ? s_per_tau

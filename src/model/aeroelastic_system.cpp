@@ -270,25 +270,22 @@ Eigen::MatrixXd AeroelasticSystem::linear_state_matrix() const {
 
 Eigen::Matrix2d AeroelasticSystem::tangent_stiffness(const Eigen::Vector2d& q0) const {
   // The restoring force beyond K q is diag(K) (c2 q^2 + c3 q^3), or K_22 times the freeplay
-  // region's extra slope (-1 inside the gap, 0 beyond) in pitch.
+  // region's extra slope (-1 inside the gap, 0 beyond) in pitch. K(U) = K_omega (b / U)^2.
   Eigen::Matrix2d k = stiffness_;
-  const StructuralModel& st = structure_;
-  if (nonlinear_stiffness_) {
-    k.diagonal() += stiffness_.diagonal().cwiseProduct(
-        (2.0 * st.quadratic_stiffness + 3.0 * st.cubic_stiffness.cwiseProduct(q0)).cwiseProduct(q0));
-  }
+  const double b_over_u = seconds_per_tau();
+  if (nonlinear_stiffness_) k.diagonal() += structure_.nonlinear_restoring_slope_omega(q0) * (b_over_u * b_over_u);
   if (pitch_freeplay_) k(1, 1) += stiffness_(1, 1) * freeplay_extra_slope_;
   return k;
 }
 
 Eigen::MatrixXd AeroelasticSystem::linear_state_matrix(const Eigen::Vector2d& q0) const {
+  // linear_state_matrix() has K(U) and the freeplay region's slope; the polynomial's tangent
+  // adds (M - M_a)^-1 (K_t - K) in the displacement columns.
   Eigen::MatrixXd a = linear_state_matrix();
   if (nonlinear_stiffness_) {
-    // d/dq of acc -= acc_per_restoring_ (c2 q^2 + c3 q^3): the slope 2 c2 q0 + 3 c3 q0^2 per mode.
-    const StructuralModel& st = structure_;
-    a.block<2, 2>(2, 0) -=
-        acc_per_restoring_ *
-        (2.0 * st.quadratic_stiffness + 3.0 * st.cubic_stiffness.cwiseProduct(q0)).cwiseProduct(q0).asDiagonal();
+    const double b_over_u = seconds_per_tau();
+    a.block<2, 2>(2, 0) -= effective_mass_inverse_ *
+                           (structure_.nonlinear_restoring_slope_omega(q0) * (b_over_u * b_over_u)).asDiagonal();
   }
   return a;
 }
