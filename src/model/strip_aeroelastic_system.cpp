@@ -44,7 +44,7 @@ StripAeroelasticSystem::StripAeroelasticSystem(const StripStructure& structure, 
   v_.resize(static_cast<Eigen::Index>(n_));
   acc_.resize(static_cast<Eigen::Index>(n_));
   load_.resize(static_cast<Eigen::Index>(n_));
-  for (Eigen::VectorXd* v : {&alpha_, &theta_rate_, &alpha_rate_, &theta_acc_, &cl_rest_, &cm_rest_}) {
+  for (Eigen::VectorXd* v : {&alpha_, &theta_rate_, &alpha_rate_, &cl_rest_, &cm_rest_}) {
     v->resize(static_cast<Eigen::Index>(stations_));
   }
   monitor_ = stations_ - 1;
@@ -62,22 +62,27 @@ void StripAeroelasticSystem::station_alphas(double tau, std::span<const double> 
   const auto n = static_cast<Eigen::Index>(n_);
   const Eigen::Map<const Eigen::VectorXd> q(y.data(), n), v(y.data() + n, n);
   Eigen::Map<Eigen::VectorXd> a(alpha.data(), static_cast<Eigen::Index>(stations_));
-  a.noalias() = structure_.theta * q;
-  a.noalias() -= structure_.h_qc * v;
-  a.array() += uniform_alpha(tau);
+  a.setConstant(uniform_alpha(tau));
+  for (Eigen::Index j = 0; j < n; ++j) a += structure_.theta.col(j) * q[j] - structure_.h_qc.col(j) * v[j];
 }
 
-// The kinematics and the loads of every station, then the accelerations: O(n N + n^2).
+// The kinematics and the loads of every station, then the accelerations: O(n N + n^2). The
+// station vectors are built column by column (n is small, N the long, vectorised dimension): a
+// general matrix-vector product per term cost half of rhs() in its set-up at these sizes.
 void StripAeroelasticSystem::evaluate(double tau, std::span<const double> y) const {
   const auto n = static_cast<Eigen::Index>(n_);
   q_ = Eigen::Map<const Eigen::VectorXd>(y.data(), n);
   v_ = Eigen::Map<const Eigen::VectorXd>(y.data() + n, n);
   alpha_u_ = uniform_alpha(tau);
   alpha_u_rate_ = uniform_alpha_rate(tau);
-  alpha_.noalias() = structure_.theta * q_;
-  alpha_.noalias() -= structure_.h_qc * v_;
-  alpha_.array() += alpha_u_;
-  theta_rate_.noalias() = structure_.theta * v_;
+  const Eigen::MatrixXd& theta = structure_.theta;
+  const Eigen::MatrixXd& h = structure_.h_qc;
+  alpha_.setConstant(alpha_u_);
+  theta_rate_.setZero();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    alpha_ += theta.col(j) * q_[j] - h.col(j) * v_[j];
+    theta_rate_ += theta.col(j) * v_[j];
+  }
   const std::size_t poles = lag_poles();
   for (std::size_t s = 0; s < stations_; ++s) {
     const auto i = static_cast<Eigen::Index>(s);
@@ -88,15 +93,14 @@ void StripAeroelasticSystem::evaluate(double tau, std::span<const double> y) con
     cl_rest_[i] = lift_.s1 * rate_part + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation + y[index_cl2(s)];
     cm_rest_[i] = moment_.s1 * rate_part + moment_.s3 * theta_rate_[i] + moment_.a0 * circulation + y[index_cm2(s)];
   }
-  load_.noalias() = lift_weight_.transpose() * cl_rest_;
-  load_.noalias() += moment_weight_.transpose() * cm_rest_;
-  load_.noalias() -= stiffness_ * q_;
-  load_.noalias() -= damping_ * v_;
-  acc_.noalias() = effective_mass_inverse_ * load_;
-  alpha_rate_.noalias() = structure_.theta * v_;
-  alpha_rate_.noalias() -= structure_.h_qc * acc_;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    load_[j] = lift_weight_.col(j).dot(cl_rest_) + moment_weight_.col(j).dot(cm_rest_) - stiffness_.row(j).dot(q_) -
+               damping_.row(j).dot(v_);
+  }
+  for (Eigen::Index j = 0; j < n; ++j) acc_[j] = effective_mass_inverse_.row(j).dot(load_);
+  alpha_rate_ = theta_rate_;
   alpha_rate_.array() += alpha_u_rate_;
-  theta_acc_.noalias() = structure_.theta * acc_;
+  for (Eigen::Index j = 0; j < n; ++j) alpha_rate_ -= h.col(j) * acc_[j];
 }
 
 bool StripAeroelasticSystem::rhs(double tau, std::span<const double> y, std::span<double> ydot) {
@@ -199,9 +203,10 @@ StripStationOutputs StripAeroelasticSystem::evaluated_station(std::size_t s, std
   o.alpha_rate = alpha_rate_[i];
   o.cl2 = y[index_cl2(s)];
   o.cm2 = y[index_cm2(s)];
-  o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc_[i] + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
+  const double theta_acc = structure_.theta.row(i).dot(acc_);
+  o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
          o.cl2;
-  o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc_[i] + moment_.s3 * theta_rate_[i] +
+  o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc + moment_.s3 * theta_rate_[i] +
          moment_.a0 * circulation + o.cm2;
   o.stalled = deviation_.region(o.alpha) != deviation_.region(0.0);
   return o;

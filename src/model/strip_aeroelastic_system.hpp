@@ -147,7 +147,7 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
 
   // Scratch of evaluate(), sized once.
   mutable Eigen::VectorXd q_, v_, acc_, load_;
-  mutable Eigen::VectorXd alpha_, theta_rate_, alpha_rate_, theta_acc_, cl_rest_, cm_rest_;
+  mutable Eigen::VectorXd alpha_, theta_rate_, alpha_rate_, cl_rest_, cm_rest_;
   mutable double alpha_u_ = 0.0, alpha_u_rate_ = 0.0;
   mutable std::uint64_t rhs_calls_ = 0;
 };
