@@ -33,6 +33,18 @@
 #endif
 
 namespace stallflutter {
+
+std::string stability_line(const FloquetResult& f) {
+  if (!f.usable()) return "Stability         not determined: " + f.message;
+  std::complex<double> largest = 0.0;
+  for (const std::complex<double>& m : f.multipliers) {
+    if (m != f.trivial && std::abs(m) > std::abs(largest)) largest = m;
+  }
+  return fmt::format("Stability         {} (largest Floquet multiplier |mu| = {:.6g}, {:.6g}{:+.6g}i; trivial one - 1 = {:.1e})",
+                     f.stable ? "stable" : "unstable", std::abs(largest), largest.real(), largest.imag(),
+                     std::abs(f.trivial - 1.0));
+}
+
 namespace {
 
 // ------------------------------------------------------------------------------------------
@@ -50,17 +62,6 @@ struct SimulateArguments {
   std::string plot;
   std::string stations_out;
 };
-
-std::string stability_line(const FloquetResult& f) {
-  if (!f.usable()) return "Stability         not determined: " + f.message;
-  std::complex<double> largest = 0.0;
-  for (const std::complex<double>& m : f.multipliers) {
-    if (m != f.trivial && std::abs(m) > std::abs(largest)) largest = m;
-  }
-  return fmt::format("Stability         {} (largest Floquet multiplier |mu| = {:.6g}, {:.6g}{:+.6g}i; trivial one - 1 = {:.1e})",
-                     f.stable ? "stable" : "unstable", std::abs(largest), largest.real(), largest.imag(),
-                     std::abs(f.trivial - 1.0));
-}
 
 int run_simulate(const SimulateArguments& a) {
   const std::optional<double> duration = a.duration.get();

@@ -17,79 +17,15 @@
 namespace stallflutter {
 
 StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options) {
-  const Disturbance& d = c.disturbance;
-  if (d.impulse_q_rate_per_s.squaredNorm() > 0.0) {
-    throw UsageError(fmt::format("{}: disturbance.impulse_q1_rate_per_s / impulse_q2_rate_per_s: an impulse is not "
-                                 "supported with strip theory (aero.spanwise = \"strip\") yet; use the initial rates "
-                                 "disturbance.q1_rate_per_s, q2_rate_per_s",
-                                 c.source_path));
-  }
-  const StripStructure& structure = *c.strip;
-  const int n = structure.mode_count();
-  if (n < 2 && (d.q[1] != 0.0 || d.q_rate_per_s[1] != 0.0)) {
-    throw UsageError(fmt::format("{}: disturbance.q2 / q2_rate_per_s: the strip structure has 1 mode", c.source_path));
-  }
-  // The stall oscillator's admissibility depends on the aerodynamics alone: asked of the case's
-  // aerodynamics on the default (two-mode) structure.
-  if (!options.allow_unstable_aero) {
-    ModelDefinition aero_only;
-    aero_only.aero = c.model.aero;
-    aero_only.aero.spanwise = SpanwiseKind::kReferenceStation;
-    if (std::string why = check_admissibility(aero_only, options); !why.empty()) {
-      throw SolverFailure("simulation failed: " + why);
-    }
-  }
-  options.record_history = true;
-  StripRun run;
-  run.modes = n;
-  run.stations = structure.station_count();
-  run.xi = structure.xi;
-  run.tip_station = run.stations - 1;
-  run.monitor_station = nearest_strip_station(structure, c.model.aero.strip_monitor_xi);
-
-  StripAeroelasticSystem system(structure, c.model.aero, c.model.root_angle_rad, speed_m_s);
-  system.set_gust(d.gust);
-  system.set_monitor_station(static_cast<std::size_t>(run.monitor_station));
-  run.equilibrium.q = Eigen::VectorXd::Zero(n);
-  run.equilibrium.found = true;
-  run.equilibrium.message = "the undeformed wing (simulation.start = \"undeformed\")";
-  if (options.start_from_equilibrium) {
-    run.equilibrium = strip_static_equilibrium(system, Eigen::VectorXd::Zero(n));
-    if (!run.equilibrium.found) {
-      run.summary.speed_m_s = speed_m_s;
-      run.summary.outcome = Outcome::kDiverged;
-      run.summary.termination = "statically diverged: no static equilibrium of strip theory: " + run.equilibrium.message;
-      return run;
-    }
-  }
-  std::vector<double> y0 = system.steady_state(run.equilibrium.q);
-  const double s_per_tau = system.seconds_per_tau();
-  for (int i = 0; i < std::min(n, 2); ++i) {
-    y0[system.index_q(i)] += d.q[i];
-    y0[system.index_rate(i)] += d.q_rate_per_s[i] * s_per_tau;
-  }
-  system.set_regions_from_state(0.0, y0);
-  std::vector<double> break_points;
-  if (d.gust.duration_s > 0.0 && d.gust.peak_velocity_m_s != 0.0) {
-    break_points = {d.gust.start_s, d.gust.start_s + d.gust.duration_s};
-  }
-  run.summary = simulate_from_state(system, std::move(y0), run.equilibrium.q, options, break_points);
-
-  // Every station's alpha at every history row.
-  const std::size_t size = system.state_size(), rows = run.summary.history.size();
-  run.station_alpha_deg.resize(rows * static_cast<std::size_t>(run.stations));
-  for (std::size_t r = 0; r < rows && run.summary.history_states.size() == rows * size; ++r) {
-    const std::span<const double> y(run.summary.history_states.data() + r * size, size);
-    const std::span<double> alpha(run.station_alpha_deg.data() + r * run.stations, run.stations);
-    system.station_alphas(run.summary.history[r].tau, y, alpha);
-    for (double& a : alpha) a *= kDegPerRad;
-  }
-  run.span_m = structure.span_m;
-  if (!run.summary.final_state.empty()) {
-    const double tau_end = run.summary.end_time_s / s_per_tau;
-    system.set_regions_from_state(tau_end, run.summary.final_state);
-    run.final_stations.resize(static_cast<std::size_t>(run.stations));
-    system.station_outputs(tau_end, run.summary.final_state, run.final_stations);
+  StripRunOptions run_options;
+  run_options.stability = true;
+  StripRun run = simulate_strip(c.model, *c.strip, speed_m_s, c.disturbance, std::move(options), run_options);
+  switch (run.status) {
+    case StripRunStatus::kRan: break;
+    case StripRunStatus::kImpulseDisturbance:
+    case StripRunStatus::kSecondModeDisturbance:
+    case StripRunStatus::kInvalidOptions: throw UsageError(fmt::format("{}: {}", c.source_path, run.message));
+    case StripRunStatus::kInadmissibleAero: throw SolverFailure("simulation failed: " + run.message);
   }
   return run;
 }
@@ -161,7 +97,7 @@ StripAmplitudes strip_amplitudes(const StripRun& run) {
 }
 
 nlohmann::ordered_json strip_simulation_json(const StripRun& run) {
-  nlohmann::ordered_json j = simulation_json(run.summary, nullptr);
+  nlohmann::ordered_json j = simulation_json(run.summary, run.stability ? &*run.stability : nullptr);
   const StripAmplitudes a = strip_amplitudes(run);
   j["strip_modes"] = run.modes;
   j["strip_stations"] = run.stations;
@@ -210,7 +146,7 @@ int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions&
                    run.modes, run.stations, run.xi[run.monitor_station], run.xi[run.tip_station]);
   s += fmt::format("Modal amplitudes  {:.6g}\n", fmt::join(a.modal, ", "));
   s += fmt::format("Alpha amplitudes  {:.6g} deg (root to tip)\n", fmt::join(a.station_alpha_deg, ", "));
-  s += "Stability         not determined: Floquet multipliers of strip theory are not supported yet\n";
+  if (run.stability) s += stability_line(*run.stability) + '\n';
   std::cout << s;
   return kExitOk;
 }

@@ -1,11 +1,9 @@
 #pragma once
 /// @file
-/// `simulate` on a strip-theory case (aero.spanwise = "strip"; docs/commands.md): the
-/// StripAeroelasticSystem of the case's StripStructure, started from its static equilibrium
-/// (strip_static_equilibrium) disturbed as the two-mode run is (disturbance.q1, q2 and their
-/// rates on the first two modes), integrated by simulate_from_state; the history with every
-/// mode and the angle of attack at the tip and the monitor station, the JSON with per-mode and
-/// per-station amplitudes.
+/// `simulate` on a strip-theory case (aero.spanwise = "strip"; docs/commands.md): the run is
+/// the library's simulate_strip (studies/strip_simulation.hpp); here its outputs: the history
+/// with every mode and the angle of attack at the tip and the monitor station, the JSON with
+/// per-mode and per-station amplitudes, the stability of a settled cycle.
 
 #include <iosfwd>
 #include <string>
@@ -15,29 +13,18 @@
 
 #include "case_file.hpp"
 #include "simulation/time_simulation.hpp"
+#include "studies/strip_simulation.hpp"
 
 namespace stallflutter {
 
-/// One strip-theory run and what its outputs need.
-struct StripRun {
-  SimulationSummary summary;
-  StripEquilibrium equilibrium;  ///< the static equilibrium the run started from
-  int modes = 0, stations = 0;
-  int monitor_station = 0;  ///< nearest aero.strip_monitor_xi (0-based)
-  int tip_station = 0;      ///< the outermost station (the Gauss nodes exclude the tip itself)
-  Eigen::VectorXd xi;       ///< the stations' span fractions
-  /// Per station: alpha (deg) of every history row, row-major (rows x stations).
-  std::vector<double> station_alpha_deg;
-  /// Every station's kinematics and loads at the end of the run (empty if it never started).
-  std::vector<StripStationOutputs> final_stations;
-  double span_m = 0.0;
-};
-
-/// Runs `c` (with c.strip set) at `speed_m_s`. options.record_history is forced on: the
-/// per-mode and per-station amplitudes are measured on the history. Throws UsageError for a
-/// disturbance the strip run does not take (an impulse; q2 with one mode) and SolverFailure for
-/// no static equilibrium.
+/// Runs `c` (with c.strip set) at `speed_m_s`: simulate_strip (studies/strip_simulation.hpp)
+/// with the stability of a settled cycle. Throws UsageError for a disturbance the strip run does
+/// not take (an impulse; q2 with one mode), naming the case file and the key, and SolverFailure
+/// for inadmissible aerodynamics; no static equilibrium is the outcome "diverged".
 StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options);
+
+/// "Stability ..." of `simulate`'s report (defined in commands.cpp, shared by both systems).
+std::string stability_line(const FloquetResult& f);
 
 /// The history CSV of a strip run: the two-mode columns (kHistoryCsvHeader; alpha, CL, CM, h and
 /// theta those of the monitor station), then q3..qn, q3_rate_per_s..qn_rate_per_s,
@@ -65,7 +52,8 @@ nlohmann::ordered_json strip_simulation_json(const StripRun& run);
 
 /// `simulate`'s strip branch: runs, writes --out (write_strip_history_csv) and --plot (the
 /// monitor station's history), prints the report or the JSON; exit code as `simulate`'s.
-/// Floquet stability is not computed for strip theory yet (the report says so).
+/// A settled cycle's stability is printed as the two-mode run's (stability_line) and in the JSON
+/// (simulation_json's stability).
 int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
                        const std::string& plot, const std::string& stations_out, bool json);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <functional>
 #include <limits>
 
 #include "numerics/damped_newton.hpp"
@@ -71,6 +72,37 @@ class AeroelasticSwitching final : public PiecewiseOdeSystem {
   std::vector<double> events_;
   std::vector<double> alpha_gradient_;
 };
+
+// Strip theory with its node events (2 per station, the first 2 N) as the switching surfaces;
+// the section and limit events after them are ignored. The system's own gradient is exact.
+class StripSwitching final : public PiecewiseOdeSystem {
+ public:
+  explicit StripSwitching(StripAeroelasticSystem& system)
+      : system_(system), events_(system.event_count()), count_(2 * static_cast<std::size_t>(system.stations())) {}
+
+  [[nodiscard]] std::size_t state_size() const override { return system_.state_size(); }
+  bool rhs(double t, std::span<const double> y, std::span<double> ydot) override { return system_.rhs(t, y, ydot); }
+  [[nodiscard]] std::size_t event_count() const override { return count_; }
+  void events(double t, std::span<const double> y, std::span<double> g) override {
+    system_.events(t, y, events_);
+    std::copy_n(events_.begin(), count_, g.begin());
+  }
+  double switching_gradient(double t, std::span<const double> y, std::size_t k,
+                            std::span<double> gradient) override {
+    return system_.switching_gradient(t, y, k, gradient);
+  }
+  void cross(std::size_t k, int direction, double t, std::span<const double> y) override {
+    system_.cross(k, direction, t, y);
+  }
+
+ private:
+  StripAeroelasticSystem& system_;
+  std::vector<double> events_;
+  std::size_t count_;
+};
+
+// Sets the wrapped system's regions from a state at t (how every integration of a period starts).
+using RegionSetter = std::function<void(double t, std::span<const double> y)>;
 
 }  // namespace
 
@@ -285,12 +317,11 @@ double closure(std::span<const double> y0, std::span<const double> y_end) {
 }
 
 // The Krylov path of floquet_multipliers: the region is set from y0 before every integration.
-FloquetResult krylov_multipliers(AeroelasticSystem& system, const std::vector<double>& y0, double period_tau,
-                                 const FloquetOptions& options) {
+FloquetResult krylov_multipliers(PiecewiseOdeSystem& switching, const RegionSetter& set_regions,
+                                 const std::vector<double>& y0, double period_tau, const FloquetOptions& options) {
   const DominantMultipliersOptions k = krylov_options(options);
-  auto reset = [&] { system.set_regions_from_state(options.start_tau, y0); };
+  auto reset = [&] { set_regions(options.start_tau, y0); };
   reset();
-  AeroelasticSwitching switching(system);
   const DominantMultipliers d = dominant_multipliers(switching, y0, options.start_tau, period_tau, k, reset);
   FloquetResult r;
   r.method = FloquetMethod::kKrylov;
@@ -335,23 +366,21 @@ MonodromyOptions monodromy_options(const FloquetOptions& options) {
   return m;
 }
 
-}  // namespace
-
-FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double> y0, double period_tau,
-                                  const FloquetOptions& options) {
+// floquet_multipliers of any system through its switching view (regions set from y0 by set_regions).
+FloquetResult floquet_of(PiecewiseOdeSystem& switching, const RegionSetter& set_regions, const std::vector<double>& y0,
+                         double period_tau, const FloquetOptions& options) {
   FloquetResult refusal;
   if (!options.IsValid(&refusal.message)) {
     refusal.termination = FloquetTermination::kInvalidOptions;
     return refusal;
   }
-  if (y0.size() != system.state_size()) {
+  if (y0.size() != switching.state_size()) {
     refusal.message = fmt::format("floquet_multipliers: the state has {} components, the system {}", y0.size(),
-                                  system.state_size());
+                                  switching.state_size());
     return refusal;
   }
-  if (options.method == FloquetMethod::kKrylov) return krylov_multipliers(system, y0, period_tau, options);
-  system.set_regions_from_state(options.start_tau, y0);
-  AeroelasticSwitching switching(system);
+  if (options.method == FloquetMethod::kKrylov) return krylov_multipliers(switching, set_regions, y0, period_tau, options);
+  set_regions(options.start_tau, y0);
   const Monodromy monodromy_result = monodromy(switching, y0, options.start_tau, period_tau, monodromy_options(options));
   if (!monodromy_result.usable()) {
     FloquetResult r;
@@ -374,8 +403,10 @@ FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double>
   return r;
 }
 
-PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double> y_guess,
-                                  double period_guess, const PeriodicOrbitOptions& options) {
+// find_periodic_orbit of any system through its switching view; `phase`: the index of the
+// section mode's rate.
+PeriodicOrbit shoot(PiecewiseOdeSystem& switching, const RegionSetter& set_regions, std::size_t phase,
+                    const std::vector<double>& y_guess, double period_guess, const PeriodicOrbitOptions& options) {
   PeriodicOrbit orbit;
   auto finish = [&](PeriodicOrbitTermination t, std::string why) {
     orbit.termination = t;
@@ -383,14 +414,13 @@ PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double>
     return orbit;
   };
   if (std::string why; !options.IsValid(&why)) return finish(PeriodicOrbitTermination::kInvalidOptions, why);
-  const std::size_t n = system.state_size();
+  const std::size_t n = switching.state_size();
   if (y_guess.size() != n || !(period_guess > 0.0)) {
     return finish(PeriodicOrbitTermination::kInvalidInput,
                   fmt::format("find_periodic_orbit: needs a full state ({} components, got {}) and a positive "
                               "period (got {})",
                               n, y_guess.size(), period_guess));
   }
-  const std::size_t phase = system.index_rate(options.section_mode);
   const auto ni = static_cast<Eigen::Index>(n);
   const MonodromyOptions m = monodromy_options(options.floquet);
   const double t0 = options.floquet.start_tau;
@@ -413,8 +443,7 @@ PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double>
       return false;
     }
     const std::vector<double> y(x.data(), x.data() + ni);
-    AeroelasticSwitching switching(system);
-    system.set_regions_from_state(t0, y);
+    set_regions(t0, y);
     shot = monodromy(switching, y, t0, period, m);
     if (!shot.usable()) {
       failure = "find_periodic_orbit: " + shot.message;
@@ -427,7 +456,7 @@ PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double>
   };
   problem.jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& a) {
     std::vector<double> f(n);
-    if (!system.rhs(t0 + x[ni], shot.final_state, f)) {
+    if (!switching.rhs(t0 + x[ni], shot.final_state, f)) {
       failure = "find_periodic_orbit: the right-hand side rejected the state";
       return false;
     }
@@ -490,6 +519,50 @@ PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double>
                      orbit.floquet.largest_nontrivial_modulus));
   orbit.floquet.message = orbit.message;
   return orbit;
+}
+
+}  // namespace
+
+FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double> y0, double period_tau,
+                                  const FloquetOptions& options) {
+  AeroelasticSwitching switching(system);
+  return floquet_of(
+      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); }, y0, period_tau,
+      options);
+}
+
+FloquetResult floquet_multipliers(StripAeroelasticSystem& system, std::vector<double> y0, double period_tau,
+                                  const FloquetOptions& options) {
+  StripSwitching switching(system);
+  return floquet_of(
+      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); }, y0, period_tau,
+      options);
+}
+
+PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double> y_guess, double period_guess,
+                                  const PeriodicOrbitOptions& options) {
+  AeroelasticSwitching switching(system);
+  return shoot(
+      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); },
+      system.index_rate(static_cast<std::size_t>(std::clamp(options.section_mode, 0, 1))), y_guess, period_guess,
+      options);
+}
+
+PeriodicOrbit find_periodic_orbit(StripAeroelasticSystem& system, std::vector<double> y_guess, double period_guess,
+                                  const PeriodicOrbitOptions& options) {
+  if (options.section_mode >= system.modes()) {
+    PeriodicOrbit orbit;
+    orbit.termination = PeriodicOrbitTermination::kInvalidOptions;
+    orbit.message = fmt::format("PeriodicOrbitOptions::section_mode = {} must be a mode of the strip structure "
+                                "(0 to {})",
+                                options.section_mode, system.modes() - 1);
+    return orbit;
+  }
+  StripSwitching switching(system);
+  return shoot(
+      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); },
+      system.index_rate(static_cast<std::size_t>(std::clamp(options.section_mode, 0, system.modes() - 1))), y_guess,
+      period_guess, options);
 }
 
 FloquetResult floquet_multipliers(const ModelDefinition& definition, double speed_m_s,

@@ -24,6 +24,7 @@
 
 #include "model/aeroelastic_system.hpp"
 #include "model/model_definition.hpp"
+#include "model/strip_aeroelastic_system.hpp"
 #include "numerics/integration_tolerances.hpp"
 #include "numerics/piecewise_ode_system.hpp"
 #include "stability/floquet_krylov.hpp"
@@ -142,13 +143,21 @@ FloquetResult classify_multipliers(const Eigen::MatrixXd& monodromy_matrix, doub
 FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double> y0, double period_tau,
                                   const FloquetOptions& options = {});
 
+/// The same for strip theory (issue 11): the regions of every station set from y0
+/// (StripAeroelasticSystem::set_regions_from_state), the switching surfaces the 2 N node events
+/// (alpha_s - node, their gradient exact: Theta_s on q, -H_s on q'), the section and limit
+/// events ignored; one code path with the two-mode overload (the method, the options, the
+/// result alike). On return the regions are those at the end of the period.
+FloquetResult floquet_multipliers(StripAeroelasticSystem& system, std::vector<double> y0, double period_tau,
+                                  const FloquetOptions& options = {});
+
 /// A periodic orbit of `AeroelasticSystem` found by shooting, stable or not (an unstable cycle is
 /// never settled into by the time domain).
 struct PeriodicOrbitOptions {
   FloquetOptions floquet;          ///< tolerances of each shooting integration, and of the verdict
   int max_iterations = 30;         ///< Newton steps (one integration each), >= 1
   double tolerance = 1e-9;         ///< on the closure (PeriodicOrbit::closure_error), > 0
-  int section_mode = 0;            ///< phase condition: q'_mode = 0 at y0 (a maximum of q_mode); 0 or 1
+  int section_mode = 0;            ///< phase condition: q'_mode = 0 at y0 (a maximum of q_mode); 0 or 1 (strip: < modes)
 
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
@@ -185,6 +194,12 @@ struct PeriodicOrbit {
 /// settled cycle at a nearby speed: the state is nondimensional in tau). Undamped steps (full
 /// pivoting), converged on the closure alone; fails when a step doubles the closure.
 PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double> y_guess,
+                                  double period_guess, const PeriodicOrbitOptions& options = {});
+
+/// The same for strip theory: the phase condition on the rate of mode section_mode (which must
+/// be one of the structure's modes, else kInvalidOptions), the switching surfaces those of the
+/// strip floquet_multipliers; each shot integrates the full monodromy (n + n^2 states).
+PeriodicOrbit find_periodic_orbit(StripAeroelasticSystem& system, std::vector<double> y_guess,
                                   double period_guess, const PeriodicOrbitOptions& options = {});
 
 /// The same for a limit cycle that `simulate(definition, speed_m_s, ...)` settled into, from
