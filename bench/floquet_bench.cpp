@@ -8,17 +8,22 @@
 //   full     the monodromy matrix (CVODE, n + n^2 = 10100 equations) and its eigenvalues.
 // Counters: f evaluations and their ratio to the plain period's ("periods"), products, and for
 // krylov the largest |mu| and its difference to the full monodromy's.
+// The same three on the strip-theory case itself (issue 16's third "Done when"): the 2 + 2-mode,
+// 16-station cycle of cases/stall-flutter-strip.toml at 12 m/s (88 states), settled tightly;
+// BM_Strip* (the plain period at the Krylov integration's tolerances, 1e-9 / 1e-11, fehlberg78).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include "../apps/case_file.hpp"
 #include "../tests/test_systems.hpp"
 #include "integrators/event_driven_integration.hpp"
 #include "integrators/odeint_integrator.hpp"
 #include "stability/floquet.hpp"
 #include "stability/floquet_krylov.hpp"
+#include "studies/strip_simulation.hpp"
 
 namespace {
 
@@ -28,17 +33,18 @@ constexpr int kMasses = 50;
 
 testing::OscillatorChain make_chain() { return testing::OscillatorChain(kMasses, 1.0, 0.0, 2.0, 1.0, 0.3, 0.05); }
 
-// y alone over `duration` from (0, y0) with region switches; returns the f evaluations.
-long plain_integration(testing::OscillatorChain& chain, std::vector<double>& y, double duration) {
+// y alone over `duration` from (t0, y0) with region switches; returns the f evaluations.
+long plain_integration(PiecewiseOdeSystem& chain, std::vector<double>& y, double duration,
+                       IntegrationTolerances tolerances = {1e-10, 1e-12}, double t0 = 0.0) {
   OdeintOptions options;
   options.method = OdeintMethod::kFehlberg78;
-  options.tolerances = {1e-10, 1e-12};
+  options.tolerances = tolerances;
   OdeintIntegrator integrator(chain, options);
   struct Switch {
     PiecewiseOdeSystem& system;
     StepAction on_step(const StepView& step, std::vector<double>& restart) { return switch_regions(system, step, restart); }
   } caller{chain};
-  const IntegrationRun run = integrate_with_events(integrator, 0.0, y, duration, caller);
+  const IntegrationRun run = integrate_with_events(integrator, t0, y, t0 + duration, caller);
   if (!run.usable()) return -1;
   y.assign(integrator.y().begin(), integrator.y().end());
   return integrator.statistics().rhs_evaluations;
@@ -125,6 +131,86 @@ void BM_FullMonodromy(benchmark::State& state) {
   state.counters["largest_mu"] = largest;
 }
 BENCHMARK(BM_FullMonodromy)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// The strip case's settled cycle and its system.
+struct StripSetup {
+  Case c;
+  std::vector<double> y0;
+  double tau0 = 0.0, period_tau = 0.0;
+  long plain_rhs = 0;
+};
+
+const StripSetup& strip_setup() {
+  static const StripSetup s = [] {
+    StripSetup r;
+    r.c = load_case(STALLFLUTTER_SOURCE_DIR "/cases/stall-flutter-strip.toml");
+    SimulationOptions options = r.c.simulation;
+    options.record_history = false;
+    options.settle_tolerance = 1e-8;
+    options.duration_s = 150.0;
+    StripRunOptions run_options;
+    run_options.stability = false;
+    const StripRun run = simulate_strip(r.c.model, *r.c.strip, 12.0, r.c.disturbance, options, run_options);
+    r.y0 = run.summary.cycle.samples.state_at_tau0;
+    r.tau0 = run.summary.cycle.samples.tau0;
+    r.period_tau = run.summary.cycle.samples.period_tau;
+    return r;
+  }();
+  return s;
+}
+
+StripAeroelasticSystem strip_system(const StripSetup& s) {
+  StripAeroelasticSystem system(*s.c.strip, s.c.model.aero, s.c.model.root_angle_rad, 12.0);
+  system.set_regions_from_state(s.tau0, s.y0);
+  return system;
+}
+
+long strip_plain_rhs(const StripSetup& s) {
+  StripAeroelasticSystem system = strip_system(s);
+  std::vector<double> y = s.y0;
+  return plain_integration(system, y, s.period_tau, DominantMultipliersOptions{}.tolerances, s.tau0);
+}
+
+void BM_StripPlainPeriod(benchmark::State& state) {
+  const StripSetup& s = strip_setup();
+  if (s.y0.empty()) state.SkipWithError("the strip case did not settle");
+  long rhs = 0;
+  for (auto _ : state) {
+    rhs = strip_plain_rhs(s);
+    benchmark::DoNotOptimize(rhs);
+  }
+  state.counters["f_evaluations"] = static_cast<double>(rhs);
+  state.counters["periods"] = 1.0;
+}
+BENCHMARK(BM_StripPlainPeriod)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void strip_floquet(benchmark::State& state, FloquetOptions options) {
+  const StripSetup& s = strip_setup();
+  if (s.y0.empty()) state.SkipWithError("the strip case did not settle");
+  const double plain = static_cast<double>(strip_plain_rhs(s));
+  options.start_tau = s.tau0;
+  FloquetResult f;
+  for (auto _ : state) {
+    StripAeroelasticSystem system = strip_system(s);
+    f = floquet_multipliers(system, s.y0, s.period_tau, options);
+    benchmark::DoNotOptimize(f.largest_nontrivial_modulus);
+  }
+  if (!f.usable()) state.SkipWithError(f.message.c_str());
+  state.counters["f_evaluations"] = static_cast<double>(f.rhs_evaluations);
+  state.counters["periods"] = static_cast<double>(f.rhs_evaluations) / plain;
+  state.counters["products"] = f.products;
+  state.counters["largest_mu"] = f.largest_nontrivial_modulus;
+}
+
+void BM_StripKrylovDominant(benchmark::State& state) { strip_floquet(state, strip_floquet_defaults()); }
+BENCHMARK(BM_StripKrylovDominant)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+void BM_StripFullMonodromy(benchmark::State& state) {
+  FloquetOptions options;
+  options.method = FloquetMethod::kFullMonodromy;
+  strip_floquet(state, options);
+}
+BENCHMARK(BM_StripFullMonodromy)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 

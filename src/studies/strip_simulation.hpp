@@ -26,11 +26,23 @@
 
 namespace stallflutter {
 
+/// The FloquetOptions of a strip run: the defaults with krylov.count = 1, krylov.max_dimension = 60.
+inline FloquetOptions strip_floquet_defaults() {
+  FloquetOptions f;
+  f.krylov.count = 1;
+  f.krylov.max_dimension = 60;
+  return f;
+}
+
 struct StripRunOptions {
   /// The Floquet multipliers of a settled limit cycle (floquet.method: the dominant ones by
   /// Krylov by default).
   bool stability = true;
-  FloquetOptions floquet;  ///< start_tau is set to the cycle's samples.tau0
+  /// start_tau is set to the cycle's samples.tau0. The default asks Krylov for the largest
+  /// nontrivial multiplier alone (count 1, which decides the verdict) in up to 60 products: on
+  /// the 16-station wing the next ones form a cluster near 0.18 in modulus, which needs some
+  /// 50 products to resolve against 0.355 for the first (see tests/strip_floquet_test.cpp).
+  FloquetOptions floquet = strip_floquet_defaults();
   /// If not empty: the whole state (StripAeroelasticSystem layout, rates per tau at
   /// start_state_speed_m_s) to start from instead of the disturbed equilibrium, with no
   /// disturbance (a continued sweep: the previous run's SimulationSummary::final_state). Its
