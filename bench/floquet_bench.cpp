@@ -193,7 +193,7 @@ void strip_floquet(benchmark::State& state, FloquetOptions options) {
   for (auto _ : state) {
     StripAeroelasticSystem system = strip_system(s);
     f = floquet_multipliers(system, s.y0, s.period_tau, options);
-    benchmark::DoNotOptimize(f.largest_nontrivial_modulus);
+    benchmark::DoNotOptimize(f.multipliers.data());
   }
   if (!f.usable()) state.SkipWithError(f.message.c_str());
   state.counters["f_evaluations"] = static_cast<double>(f.rhs_evaluations);

@@ -97,11 +97,13 @@ TEST(StripFloquet, DominantMultipliersOfTheSixteenStationCycleAgreeWithTheFullMo
   krylov.start_tau = s.tau0;
   const FloquetResult dominant = floquet_multipliers(system, s.state_at_tau0, s.period_tau, krylov);
   ASSERT_TRUE(dominant.usable()) << dominant.BriefReport();
-  // Issue 16: 1e-8 in modulus (both at their default tolerances: Krylov 1e-9 with residuals
-  // 1e-9, the full monodromy 1e-10).
+  // Issue 16: 1e-8 in modulus (Krylov at 1e-9 with residuals 1e-8, measured 1.5e-9 off; the
+  // full monodromy at 1e-10).
   EXPECT_NEAR(dominant.largest_nontrivial_modulus, reference.largest_nontrivial_modulus, 1e-8);
   EXPECT_EQ(dominant.stable, reference.stable);
   EXPECT_TRUE(reference.stable);
+  // The largest is a real multiplier inside the unit circle (a stable cycle, well away from 1).
+  EXPECT_LT(reference.largest_nontrivial_modulus, 0.9);
   EXPECT_EQ(dominant.kink_crossings, reference.kink_crossings);
 }
 

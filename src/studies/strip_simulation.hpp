@@ -26,11 +26,16 @@
 
 namespace stallflutter {
 
-/// The FloquetOptions of a strip run: the defaults with krylov.count = 1, krylov.max_dimension = 60.
+/// The FloquetOptions of a strip run: the defaults with krylov.count = 1 (the largest nontrivial
+/// multiplier decides the verdict), krylov.max_dimension = 60 and krylov.residual_tolerance =
+/// 1e-8. On the 16-station wing at 12 m/s (88 states) the next multipliers form a cluster near
+/// 0.18 in modulus against 0.355 for the first: residual 1e-9 takes 52 products, 1e-8 takes 37
+/// and leaves |mu| within 1.5e-9 of the full monodromy's (bench/floquet_bench.cpp, BM_Strip*).
 inline FloquetOptions strip_floquet_defaults() {
   FloquetOptions f;
   f.krylov.count = 1;
   f.krylov.max_dimension = 60;
+  f.krylov.residual_tolerance = 1e-8;
   return f;
 }
 
@@ -38,10 +43,7 @@ struct StripRunOptions {
   /// The Floquet multipliers of a settled limit cycle (floquet.method: the dominant ones by
   /// Krylov by default).
   bool stability = true;
-  /// start_tau is set to the cycle's samples.tau0. The default asks Krylov for the largest
-  /// nontrivial multiplier alone (count 1, which decides the verdict) in up to 60 products: on
-  /// the 16-station wing the next ones form a cluster near 0.18 in modulus, which needs some
-  /// 50 products to resolve against 0.355 for the first (see tests/strip_floquet_test.cpp).
+  /// start_tau is set to the cycle's samples.tau0 (defaults: strip_floquet_defaults).
   FloquetOptions floquet = strip_floquet_defaults();
   /// If not empty: the whole state (StripAeroelasticSystem layout, rates per tau at
   /// start_state_speed_m_s) to start from instead of the disturbed equilibrium, with no
