@@ -24,6 +24,7 @@
 #include "output_files.hpp"
 #include "plots.hpp"
 #include "studies/bifurcation_study.hpp"
+#include "studies/strip_sweep.hpp"
 #include "sweep_output.hpp"
 
 namespace stallflutter {
@@ -150,7 +151,7 @@ int run_sweep_command(const SweepArguments& a) {
     throw UsageError("--descending: only with --continue (independent runs do not depend on their order)");
   }
   const Case c = a.input.load();
-  refuse_strip_theory(c, "sweep");
+  if (c.strip && options.method != BifurcationMethod::kTimeDomain) refuse_strip_theory(c, "sweep --method hb/both");
   check_outputs({{"CASE", a.input.path}}, {a.out.named(), {"--plot", a.plot}});
   if (!a.plot.empty()) check_plot_target("--plot", a.plot);
 
@@ -175,7 +176,7 @@ int run_sweep_command(const SweepArguments& a) {
   SweepProgress progress;
   options.sweep.progress = progress.callback();
   options.stage = progress.stage(a.harmonics);
-  BifurcationStudy study = run_bifurcation_study(c.model, options);
+  BifurcationStudy study = c.strip ? strip_sweep_study(c.model, *c.strip, options) : run_bifurcation_study(c.model, options);
   progress.clear();
   if (study.termination == BifurcationTermination::kInvalidOptions) throw UsageError(study.message);
   const SweepReport result = make_sweep_report(case_title(c), options, std::move(study));

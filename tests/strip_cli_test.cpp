@@ -247,12 +247,12 @@ TEST_F(StripCliTest, CommandsWithoutStripTheoryRefuseAStripCaseAndHb1PointsToHbN
   const std::string strip = shipped_case("stall-flutter-strip.toml");
   for (const char* command : {"sweep", "crosscheck"}) {
     std::vector<std::string> args = {command, strip};
-    if (std::string(command) == "sweep") args.insert(args.end(), {"--speeds", "10:12:3"});
+    if (std::string(command) == "sweep") args.insert(args.end(), {"--speeds", "10:12:3", "--method", "hb"});
     if (std::string(command) == "crosscheck") args.insert(args.end(), {"--speed", "12"});
     run_failing(args, 2,
                 fmt::format("strip theory (aero.spanwise = \"strip\") is not supported by `{}` yet; use simulate or "
                             "linear",
-                            command));
+                            std::string(command) == "sweep" ? "sweep --method hb/both" : command));
   }
   run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "the report's HB-1 is a two-mode, one-station method");
   run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "HB-N (sweep --method hb, crosscheck)");

@@ -15,6 +15,7 @@
 #include "model/aeroelastic_system.hpp"
 #include "model/static_equilibrium.hpp"
 #include "numerics/option_checks.hpp"
+#include "studies/strip_simulation.hpp"
 
 namespace stallflutter {
 
@@ -87,9 +88,7 @@ SimulationSummary simulate_continued(const ModelDefinition& definition, double s
   return summary;
 }
 
-SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const std::vector<double>& speeds,
-                                   const Disturbance& disturbance, const SimulationOptions& options,
-                                   const SweepOptions& sweep) {
+SpeedSweepResult run_speed_sweep(const std::vector<double>& speeds, const SweepOptions& sweep, const SweepRun& run) {
   SpeedSweepResult result;
   if (std::string why; !sweep.IsValid(&why)) {
     result.termination = SweepTermination::kInvalidOptions;
@@ -105,36 +104,16 @@ SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const std:
   auto elapsed = [start] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  SimulationOptions run_options = options;
-  run_options.progress = {};  // called from the workers otherwise; the sweep reports its own
-
   const std::size_t total = speeds.size();
   result.message = fmt::format("{} speeds run", total);
   std::vector<SweepPoint>& points = result.points;
   points.resize(total);
-  auto options_at = [&](double speed_m_s) {
-    SimulationOptions o = run_options;
-    if (sweep.max_step_s > 0.0) o.cvode.max_step = sweep.max_step_s * speed_m_s / definition.semi_chord_m();
-    return o;
-  };
-  auto analyse = [&](std::size_t i) {
-    SweepPoint& p = points[i];
-    if (sweep.stability && p.summary.outcome == Outcome::kLimitCycle) {
-      p.stability = floquet_multipliers(definition, speeds[i], p.summary.cycle);
-    }
-  };
 
   if (sweep.continue_from_previous || worker_count(sweep, total) == 1) {
     for (std::size_t i = 0; i < total; ++i) {
       SweepPoint& p = points[i];
       p.speed_m_s = speeds[i];
-      if (sweep.continue_from_previous && i > 0) {
-        p.summary = simulate_continued(definition, speeds[i], points[i - 1].summary, disturbance,
-                                       options_at(speeds[i]), &p.continued);
-      } else {
-        p.summary = simulate(definition, speeds[i], disturbance, options_at(speeds[i]));
-      }
-      analyse(i);
+      run(p, sweep.continue_from_previous && i > 0 ? &points[i - 1] : nullptr);
       if (sweep.progress) sweep.progress(i + 1, total, elapsed());
     }
     return result;
@@ -159,8 +138,7 @@ SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const std:
           if (i >= total) return;
           try {
             points[i].speed_m_s = speeds[i];
-            points[i].summary = simulate(definition, speeds[i], disturbance, options_at(speeds[i]));
-            analyse(i);
+            run(points[i], nullptr);
           } catch (...) {
             const std::lock_guard lock(mutex);
             if (!failure) failure = std::current_exception();
@@ -193,6 +171,57 @@ SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const std:
   }  // joins the workers
   if (failure) std::rethrow_exception(failure);
   return result;
+}
+
+SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const std::vector<double>& speeds,
+                                   const Disturbance& disturbance, const SimulationOptions& options,
+                                   const SweepOptions& sweep) {
+  SimulationOptions run_options = options;
+  run_options.progress = {};  // called from the workers otherwise; the sweep reports its own
+  auto options_at = [&](double speed_m_s) {
+    SimulationOptions o = run_options;
+    if (sweep.max_step_s > 0.0) o.cvode.max_step = sweep.max_step_s * speed_m_s / definition.semi_chord_m();
+    return o;
+  };
+  return run_speed_sweep(speeds, sweep, [&](SweepPoint& p, const SweepPoint* previous) {
+    if (previous != nullptr) {
+      p.summary = simulate_continued(definition, p.speed_m_s, previous->summary, disturbance, options_at(p.speed_m_s),
+                                     &p.continued);
+    } else {
+      p.summary = simulate(definition, p.speed_m_s, disturbance, options_at(p.speed_m_s));
+    }
+    if (sweep.stability && p.summary.outcome == Outcome::kLimitCycle) {
+      p.stability = floquet_multipliers(definition, p.speed_m_s, p.summary.cycle);
+    }
+  });
+}
+
+SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const StripStructure& structure,
+                                   const std::vector<double>& speeds, const Disturbance& disturbance,
+                                   const SimulationOptions& options, const SweepOptions& sweep) {
+  SimulationOptions run_options = options;
+  run_options.progress = {};
+  return run_speed_sweep(speeds, sweep, [&](SweepPoint& p, const SweepPoint* previous) {
+    SimulationOptions o = run_options;
+    if (sweep.max_step_s > 0.0) o.cvode.max_step = sweep.max_step_s * p.speed_m_s / structure.semi_chord_m;
+    StripRunOptions strip;
+    strip.stability = sweep.stability;
+    if (previous != nullptr && usable_end_state(previous->summary) && previous->summary.speed_m_s > 0.0) {
+      strip.start_state = previous->summary.final_state;
+      strip.start_state_speed_m_s = previous->summary.speed_m_s;
+    }
+    StripRun run = simulate_strip(definition, structure, p.speed_m_s, disturbance, o, strip);
+    p.continued = run.started() && !strip.start_state.empty();
+    p.summary = std::move(run.summary);
+    if (!run.started()) {
+      p.summary.outcome = Outcome::kFailed;
+      p.summary.termination = run.message;
+    }
+    // The histories the strip run records for its amplitudes are not the sweep's.
+    p.summary.history = {};
+    p.summary.history_states = {};
+    p.stability = std::move(run.stability);
+  });
 }
 
 }  // namespace stallflutter

@@ -17,6 +17,7 @@
 #include "stability/floquet.hpp"
 #include "simulation/time_simulation.hpp"
 #include "model/model_definition.hpp"
+#include "model/strip_structure.hpp"
 
 namespace stallflutter {
 
@@ -74,6 +75,17 @@ struct SpeedSweepResult {
   [[nodiscard]] std::string BriefReport() const;
 };
 
+/// One run of a sweep: fills p.summary (and p.stability, p.continued) at p.speed_m_s; `previous`
+/// is the point before it with SweepOptions::continue_from_previous (null for the first run and
+/// for independent runs). Called from the worker threads for independent runs: it must touch
+/// nothing but p (and read what it captured).
+using SweepRun = std::function<void(SweepPoint& p, const SweepPoint* previous)>;
+
+/// The scheduling of every sweep, whatever its runs: `run` at every speed, in order with
+/// continue_from_previous (or one worker), else on the pool; SweepOptions::IsValid and
+/// max_speeds checked first; progress and exceptions as sweep_time_domain says.
+SpeedSweepResult run_speed_sweep(const std::vector<double>& speeds, const SweepOptions& sweep, const SweepRun& run);
+
 /// `simulate(definition, speeds[i], disturbance, options)` for every i (or the continued runs,
 /// see SweepOptions), point i at speeds[i]. options.progress is not called (it is not for
 /// concurrent runs; SweepOptions::progress is the sweep's); set options.record_history = false
@@ -85,6 +97,17 @@ SpeedSweepResult sweep_time_domain(const ModelDefinition& definition,
                                           const Disturbance& disturbance,
                                           const SimulationOptions& options,
                                           const SweepOptions& sweep = {});
+
+/// The same for strip theory (aero.spanwise = "strip"): simulate_strip of `structure`
+/// (strip_structure_of(definition)) at every speed, with the stability of every settled cycle
+/// (SweepOptions::stability: the strip run's dominant multiplier, strip_floquet_defaults); with
+/// continue_from_previous each run starts from the previous one's end state when it is usable
+/// (StripRunOptions::start_state, the rates rescaled), else from the disturbed equilibrium. A run
+/// the strip run refuses (an impulse disturbance, inadmissible aerodynamics) is kFailed with the
+/// refusal as its termination. The points keep no history.
+SpeedSweepResult sweep_time_domain(const ModelDefinition& definition, const StripStructure& structure,
+                                   const std::vector<double>& speeds, const Disturbance& disturbance,
+                                   const SimulationOptions& options, const SweepOptions& sweep = {});
 
 /// The run at `speed_m_s` started from `previous`'s end state (its rates rescaled from
 /// previous.speed_m_s to this speed), no disturbance; the static equilibrium at this speed is

@@ -44,6 +44,7 @@ StripRun simulate_strip(const ModelDefinition& definition, const StripStructure&
     run.status = status;
     run.message = std::move(why);
     run.summary.speed_m_s = speed_m_s;
+    run.summary.termination = run.message;  // outcome kFailed: the run did not start
     return run;
   };
   if (std::string why; !run_options.IsValid(&why)) return refused(StripRunStatus::kInvalidOptions, why);
