@@ -521,31 +521,31 @@ PeriodicOrbit shoot(PiecewiseOdeSystem& switching, const RegionSetter& set_regio
   return orbit;
 }
 
+// Both systems set their regions from a state the same way.
+template <class System>
+RegionSetter regions_of(System& system) {
+  return [&system](double t, std::span<const double> y) { system.set_regions_from_state(t, y); };
+}
+
 }  // namespace
 
 FloquetResult floquet_multipliers(AeroelasticSystem& system, std::vector<double> y0, double period_tau,
                                   const FloquetOptions& options) {
   AeroelasticSwitching switching(system);
-  return floquet_of(
-      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); }, y0, period_tau,
-      options);
+  return floquet_of(switching, regions_of(system), y0, period_tau, options);
 }
 
 FloquetResult floquet_multipliers(StripAeroelasticSystem& system, std::vector<double> y0, double period_tau,
                                   const FloquetOptions& options) {
   StripSwitching switching(system);
-  return floquet_of(
-      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); }, y0, period_tau,
-      options);
+  return floquet_of(switching, regions_of(system), y0, period_tau, options);
 }
 
 PeriodicOrbit find_periodic_orbit(AeroelasticSystem& system, std::vector<double> y_guess, double period_guess,
                                   const PeriodicOrbitOptions& options) {
   AeroelasticSwitching switching(system);
-  return shoot(
-      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); },
-      system.index_rate(static_cast<std::size_t>(std::clamp(options.section_mode, 0, 1))), y_guess, period_guess,
-      options);
+  const auto mode = static_cast<std::size_t>(std::clamp(options.section_mode, 0, 1));  // else IsValid refuses
+  return shoot(switching, regions_of(system), system.index_rate(mode), y_guess, period_guess, options);
 }
 
 PeriodicOrbit find_periodic_orbit(StripAeroelasticSystem& system, std::vector<double> y_guess, double period_guess,
@@ -559,10 +559,8 @@ PeriodicOrbit find_periodic_orbit(StripAeroelasticSystem& system, std::vector<do
     return orbit;
   }
   StripSwitching switching(system);
-  return shoot(
-      switching, [&](double t, std::span<const double> y) { system.set_regions_from_state(t, y); },
-      system.index_rate(static_cast<std::size_t>(std::clamp(options.section_mode, 0, system.modes() - 1))), y_guess,
-      period_guess, options);
+  const auto mode = static_cast<std::size_t>(std::max(options.section_mode, 0));  // negative: IsValid refuses
+  return shoot(switching, regions_of(system), system.index_rate(mode), y_guess, period_guess, options);
 }
 
 FloquetResult floquet_multipliers(const ModelDefinition& definition, double speed_m_s,
