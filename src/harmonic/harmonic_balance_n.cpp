@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "harmonic/aero_transfer.hpp"
+#include "harmonic/fourier_basis.hpp"
 #include "harmonic/spectrum.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/damped_newton.hpp"
@@ -93,45 +94,15 @@ HarmonicBalanceN::HarmonicBalanceN(const ModelDefinition& definition, double spe
   // The kinks of dCz make the AFT projection converge like 1/M^2 only: 128 samples per
   // harmonic keep that aliasing below the truncation error up to N = 16 (measured).
   samples_ = options.samples > 0 ? options.samples : 128 * n_;
-  e0_.resize(samples_, width_);
-  e1_.resize(samples_, width_);
-  e2_.resize(samples_, width_);
-  projection_.resize(width_, samples_);
-  for (int j = 0; j < samples_; ++j) {
-    const double psi = 2.0 * std::numbers::pi * j / samples_;
-    e0_(j, 0) = 1.0;
-    e1_(j, 0) = e2_(j, 0) = 0.0;
-    projection_(0, j) = 1.0 / samples_;
-    for (int n = 1; n <= n_; ++n) {
-      const double c = std::cos(n * psi), s = std::sin(n * psi);
-      e0_(j, 2 * n - 1) = c;
-      e0_(j, 2 * n) = s;
-      e1_(j, 2 * n - 1) = -n * s;
-      e1_(j, 2 * n) = n * c;
-      e2_(j, 2 * n - 1) = -n * n * c;
-      e2_(j, 2 * n) = -n * n * s;
-      projection_(2 * n - 1, j) = 2.0 * c / samples_;
-      projection_(2 * n, j) = 2.0 * s / samples_;
-    }
-  }
-  // Mean products with cos(m psi), sin(m psi) up to m = 2N (multiplication_operator).
-  products_.resize(4 * n_ + 1, samples_);
-  for (int j = 0; j < samples_; ++j) {
-    const double psi = 2.0 * std::numbers::pi * j / samples_;
-    products_(0, j) = 1.0 / samples_;
-    for (int m = 1; m <= 2 * n_; ++m) {
-      products_(2 * m - 1, j) = std::cos(m * psi) / samples_;
-      products_(2 * m, j) = std::sin(m * psi) / samples_;
-    }
-  }
-  // d/dpsi of a cos(n psi) + b sin(n psi) has the coefficients (n b, -n a).
-  d1_ = Eigen::MatrixXd::Zero(width_, width_);
-  d2_ = Eigen::MatrixXd::Zero(width_, width_);
-  for (int n = 1; n <= n_; ++n) {
-    d1_(2 * n - 1, 2 * n) = n;
-    d1_(2 * n, 2 * n - 1) = -n;
-    d2_(2 * n - 1, 2 * n - 1) = d2_(2 * n, 2 * n) = -n * n;
-  }
+  const FourierBasis basis(n_, samples_);
+  e0_ = basis.e0;
+  e1_ = basis.e1;
+  e2_ = basis.e2;
+  projection_ = basis.projection;
+  products_ = basis.products;
+  d1_ = basis.d1;
+  d2_ = basis.d2;
+  basis_ = basis;
   e0c_ = e0_.cast<Complex>();
   e1c_ = e1_.cast<Complex>();
   e2c_ = e2_.cast<Complex>();
@@ -289,34 +260,7 @@ void HarmonicBalanceN::evaluate_at(const Vector<T>& v, const T& b_over_u, Vector
 }
 
 Eigen::MatrixXd HarmonicBalanceN::multiplication_operator(const Eigen::VectorXd& spectrum) const {
-  // T(a, b) = c_a mean_j(d_j phi_a(psi_j) phi_b(psi_j)), c_0 = 1, else 2: the product of two
-  // basis functions is a sum of two of order up to 2N, so T follows from d's mean products
-  // with cos(m psi) and sin(m psi), m <= 2N (products_ d), exactly (no use of orthogonality).
-  auto cos_mean = [&](int m) { return m == 0 ? spectrum[0] : spectrum[2 * std::abs(m) - 1]; };
-  auto sin_mean = [&](int m) { return m == 0 ? 0.0 : m > 0 ? spectrum[2 * m] : -spectrum[-2 * m]; };
-  Eigen::MatrixXd t(width_, width_);
-  for (int a = 0; a < width_; ++a) {
-    const int k = (a + 1) / 2;
-    const bool a_sine = a > 0 && a % 2 == 0;
-    for (int b = 0; b < width_; ++b) {
-      const int l = (b + 1) / 2;
-      const bool b_sine = b > 0 && b % 2 == 0;
-      double mean;
-      if (a == 0 || b == 0) {  // a constant factor: one function of order k + l
-        mean = (a_sine || b_sine) ? sin_mean(k + l) : cos_mean(k + l);
-      } else if (!a_sine && !b_sine) {
-        mean = 0.5 * (cos_mean(k - l) + cos_mean(k + l));
-      } else if (a_sine && b_sine) {
-        mean = 0.5 * (cos_mean(k - l) - cos_mean(k + l));
-      } else if (a_sine) {  // sin k cos l
-        mean = 0.5 * (sin_mean(k + l) + sin_mean(k - l));
-      } else {  // cos k sin l
-        mean = 0.5 * (sin_mean(k + l) - sin_mean(k - l));
-      }
-      t(a, b) = (a == 0 ? 1.0 : 2.0) * mean;
-    }
-  }
-  return t;
+  return basis_.multiplication_operator(spectrum);
 }
 
 Eigen::MatrixXd HarmonicBalanceN::complex_step_jacobian(const Eigen::VectorXd& v, double b_over_u) const {

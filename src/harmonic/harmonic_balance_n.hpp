@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "harmonic/fourier_basis.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
 #include "simulation/limit_cycle.hpp"
 #include "model/aeroelastic_system.hpp"
@@ -156,6 +157,7 @@ class HarmonicBalanceN {
   Eigen::MatrixXd e0_, e1_, e2_, projection_;  // basis samples (value, d/dpsi, d2/dpsi2), DFT
   Eigen::MatrixXd products_;                   // mean products with cos, sin of order <= 2N
   Eigen::MatrixXd d1_, d2_;                    // d/dpsi and d2/dpsi2 on the coefficients
+  FourierBasis basis_;                         // the above, and multiplication_operator
   Eigen::MatrixXcd e0c_, e1c_, e2c_, projection_c_;  // the same, complex, for the complex step
   template <class T>
   [[nodiscard]] const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& basis(int which) const;
