@@ -542,7 +542,8 @@ std::string StripHbnResult::FullReport() const {
     s += fmt::format("Speed             {:.6g} m/s, frequency {:.8g} Hz (k = {:.8g})\n", speed_m_s, frequency_hz,
                      solution.omega);
     for (std::size_t k = 0; k < modal_amplitudes.size(); ++k) {
-      s += fmt::format("q{:<16}mean {:.6g}, first harmonic {:.8g}\n", k + 1, solution.q[k][0], modal_amplitudes[k]);
+      s += fmt::format("{:<18}mean {:.6g}, first harmonic {:.8g}\n", fmt::format("q{}", k + 1), solution.q[k][0],
+                       modal_amplitudes[k]);
     }
     s += fmt::format("alpha tip         first harmonic {:.6g} deg (mean {:.6g} deg)\n", tip_alpha_amplitude_deg,
                      station_alpha_mean_deg.empty() ? 0.0 : station_alpha_mean_deg.back());
