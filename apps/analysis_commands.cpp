@@ -24,6 +24,7 @@
 #include "model/static_equilibrium.hpp"
 #include "model/strip_aeroelastic_system.hpp"
 #include "numerics/angles.hpp"
+#include "strip_hb.hpp"
 
 namespace stallflutter {
 namespace {
@@ -41,6 +42,8 @@ struct HbArguments {
   bool listing_constants = false;
   bool allow_unstable_aero = false;
   int max_iterations = 50;
+  std::string method = "hb1";  // hb1: the report's HB-1; hbn: HB-N on a strip case
+  int harmonics = 8;
   FileOption out;
 };
 
@@ -189,12 +192,33 @@ int run_hb(const HbArguments& a) {
   const std::optional<Range> amplitudes = a.amplitudes.get();
   const std::optional<double> speed = a.speed.get();
   const Case c = a.input.load();
+  if (a.method != "hb1" && a.method != "hbn") {
+    throw UsageError(fmt::format("--method {}: must be hb1 (the report's HB-1, the default) or hbn (HB-N with AFT at "
+                                 "every station of a strip-theory case)",
+                                 a.method));
+  }
   if (c.model.strip_theory()) {
-    throw UsageError(fmt::format("{}: the report's HB-1 is a two-mode, one-station method and does not apply to "
-                                 "strip theory (aero.spanwise = \"strip\", {} modes): HB-N (sweep --method hb, "
-                                 "crosscheck) is the harmonic balance for n modes, but it does not support strip "
-                                 "theory yet either; use simulate or linear",
-                                 c.source_path, c.strip->mode_count()));
+    if (a.method != "hbn") {
+      throw UsageError(fmt::format("{}: the report's HB-1 is a two-mode, one-station method and does not apply to "
+                                   "strip theory (aero.spanwise = \"strip\", {} modes): use hb --method hbn --speed U "
+                                   "(HB-N with AFT at every station)",
+                                   c.source_path, c.strip->mode_count()));
+    }
+    if (!speed) {
+      throw UsageError("hb --method hbn solves the cycle at a speed: give --speed U (--amplitude and --amplitudes "
+                       "are the report's HB-1)");
+    }
+    check_harmonics(a.harmonics);
+    check_outputs({{"CASE", a.input.path}}, {a.out.named()});
+    check_speeds(c, fmt::format("{} {}", a.speed.flag, *speed), {*speed});
+    return run_strip_hb(c, {.speed_m_s = *speed, .harmonics = a.harmonics, .max_iterations = a.max_iterations,
+                            .allow_unstable_aero = a.allow_unstable_aero, .json = a.json},
+                        a.out);
+  }
+  if (a.method == "hbn") {
+    throw UsageError(fmt::format("{}: hb --method hbn runs strip-theory cases (aero.spanwise = \"strip\"); for the "
+                                 "two-mode model HB-N runs in crosscheck and sweep --method hb",
+                                 c.source_path));
   }
   require_break_point_polar(c, "the report's HB needs the break-point polar (aero.polar.kind = \"break_point\"), "
                                  "its describing functions are in closed form for it");
@@ -248,6 +272,12 @@ Command add_hb(CLI::App& app) {
   cmd->add_flag("--allow-unstable-aero", args->allow_unstable_aero,
                 "With --speed: run the starting simulation even with an ONERA stall set whose "
                 "stall oscillator is not damped by itself (the report's sets are not)");
+  cmd->add_option("--method", args->method,
+                  "hb1 (the report's HB-1) or hbn (HB-N with AFT at every station; strip-theory cases, with --speed)")
+      ->capture_default_str();
+  cmd->add_option("--harmonics", args->harmonics,
+                  fmt::format("With --method hbn: N of HB-N (integer, {} to {})", kMinHarmonics, kMaxHarmonics))
+      ->capture_default_str();
   return {cmd, [args] { return run_hb(*args); }};
 }
 

@@ -255,7 +255,7 @@ TEST_F(StripCliTest, CommandsWithoutStripTheoryRefuseAStripCaseAndHb1PointsToHbN
                             command));
   }
   run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "the report's HB-1 is a two-mode, one-station method");
-  run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "HB-N (sweep --method hb, crosscheck)");
+  run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "use hb --method hbn --speed U");
 }
 
 }  // namespace
