@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "case_file.hpp"
+#include "harmonic/strip_harmonic_balance.hpp"
 #include "integrators/cvode_integrator.hpp"
 #include "integrators/event_driven_integration.hpp"
 #include "integrators/odeint_integrator.hpp"
@@ -123,6 +124,46 @@ void BM_StripRightHandSide(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_StripRightHandSide)->Arg(4)->Arg(16)->Arg(64);
+
+// HB-8 of cases/stall-flutter-strip.toml (2 + 2 modes, 16 stations) at 12 m/s, re-solved from
+// the padded HB-4 solution (its neighbourhood): Newton with the analytic AFT Jacobian,
+// 612 unknowns, 1024 samples per station.
+void BM_StripHbn(benchmark::State& state) {
+  const Case c = load_case(std::string(STALLFLUTTER_SOURCE_DIR) + "/cases/stall-flutter-strip.toml", {});
+  const double speed = 12.0;
+  StripAeroelasticSystem system(*c.strip, c.model.aero, c.model.root_angle_rad, speed);
+  const StripEquilibrium eq = strip_static_equilibrium(system, Eigen::VectorXd::Zero(system.modes()));
+  std::vector<double> y0 = system.steady_state(eq.q);
+  y0[system.index_q(0)] += c.disturbance.q[0];
+  system.set_regions_from_state(0.0, y0);
+  SimulationOptions options = simulation_options_at(c, speed);
+  options.record_history = false;
+  const SimulationSummary td = simulate_from_state(system, y0, eq.q, options);
+  const StripCycleSamples samples = strip_cycle_samples(system, td.cycle.samples, options);
+  HbnOptions four;
+  four.harmonics = 4;
+  const StripHarmonicBalance hb4(*c.strip, c.model.aero, c.model.root_angle_rad, speed, four);
+  const StripHbnResult start = hb4.solve(hb4.guess_from_samples(samples));
+  if (!start.converged()) {
+    state.SkipWithError(start.BriefReport().c_str());
+    return;
+  }
+  HbnOptions eight;
+  eight.harmonics = 8;
+  const StripHarmonicBalance hb8(*c.strip, c.model.aero, c.model.root_angle_rad, speed, eight);
+  int iterations = 0;
+  for (auto _ : state) {
+    const StripHbnResult r = hb8.solve(start.solution.resized(8));
+    if (!r.converged()) {
+      state.SkipWithError(r.BriefReport().c_str());
+      return;
+    }
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r.frequency_hz);
+  }
+  state.counters["iterations"] = iterations;
+}
+BENCHMARK(BM_StripHbn)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "cli_runner.hpp"
 #include "harmonic/harmonic_balance_n.hpp"
 #include "harmonic/spectrum.hpp"
+#include "model/linear_stability.hpp"
 #include "model/strip_aeroelastic_system.hpp"
 #include "model/strip_structure.hpp"
 #include "model/structural_model.hpp"
@@ -245,6 +248,55 @@ TEST(StripHarmonicBalance, StateAtPhaseSatisfiesTheStructureAndLagEquationsOfThe
       EXPECT_NEAR(ydot[i], fd, 1e-7 * scale) << "state " << i << " at psi = " << psi;
     }
   }
+}
+
+TEST(StripHarmonicBalance, UnstalledItsStructureRowsVanishAtTheEigenvalueFlutterPoint) {
+  // Below stall (root angle 0, an amplitude of 1e-3: no station reaches 10 deg) the stall parts
+  // vanish and the structure rows are G(k) Q = 0: at find_flutter_speed's point the flutter
+  // eigenvector of the strip system's state matrix (an independent computation: eigenvalues of
+  // the first-order system, not the frequency-domain G) must solve them, to the eigenvalue's
+  // distance from the imaginary axis; 1 % off in frequency it must not.
+  const Case c = strip_case(16);
+  const FlutterSearch flutter = find_flutter_speed(*c.strip, c.model.aero, 1.0, 100.0);
+  ASSERT_TRUE(flutter.found()) << flutter.message;
+  const double speed = flutter.speed_m_s;
+  StripAeroelasticSystem system(*c.strip, c.model.aero, 0.0, speed);
+  const Eigen::ComplexEigenSolver<Eigen::MatrixXd> eigen(system.linear_state_matrix());
+  Eigen::Index best = -1;  // the oscillatory root nearest the imaginary axis
+  for (Eigen::Index i = 0; i < eigen.eigenvalues().size(); ++i) {
+    const std::complex<double> l = eigen.eigenvalues()[i];
+    if (l.imag() > 1e-9 && (best < 0 || std::abs(l.real()) < std::abs(eigen.eigenvalues()[best].real()))) best = i;
+  }
+  ASSERT_GE(best, 0);
+  const std::complex<double> lambda = eigen.eigenvalues()[best];
+  const double omega = lambda.imag();
+  EXPECT_LT(std::abs(lambda.real()), 1e-6 * omega);
+  EXPECT_NEAR(omega * speed / c.model.semi_chord_m() / (2.0 * std::numbers::pi), flutter.frequency_hz,
+              1e-6 * flutter.frequency_hz);
+  Eigen::VectorXcd mode = eigen.eigenvectors().col(best).head(4);
+  // q = Re(Q e^{i psi}) with the phase on q1 (Re Q_1 = 0) and max |Q| = 1e-3.
+  mode *= std::complex<double>(0.0, 1.0) * std::abs(mode[0]) / mode[0];
+  mode *= 1e-3 / mode.cwiseAbs().maxCoeff();
+  HbnOptions options;
+  options.harmonics = 2;
+  const StripHarmonicBalance hb(*c.strip, c.model.aero, 0.0, speed, options);
+  StripHbnSolution x;
+  x.harmonics = 2;
+  x.phase_mode = 0;
+  x.omega = omega;
+  for (int k = 0; k < 4; ++k) {
+    FourierCoefficients q = FourierCoefficients::Zero(5);
+    q[1] = mode[k].real();
+    q[2] = -mode[k].imag();
+    x.q.push_back(q);
+  }
+  x.cl2.assign(16, FourierCoefficients::Zero(5));
+  x.cm2.assign(16, FourierCoefficients::Zero(5));
+  for (const FourierCoefficients& a : hb.alpha_coefficients(x)) ASSERT_LT(std::abs(a[0]) + std::hypot(a[1], a[2]), 0.1);
+  const double at = hb.residual(hb.pack_unknowns(x), 0).cwiseAbs().maxCoeff();
+  x.omega *= 1.01;
+  const double off = hb.residual(hb.pack_unknowns(x), 0).cwiseAbs().maxCoeff();
+  EXPECT_LT(at, 1e-5 * off) << at << " vs " << off;
 }
 
 class StripHbCliTest : public testing::CliRunnerTest {
