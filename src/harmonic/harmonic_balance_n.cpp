@@ -10,6 +10,7 @@
 
 #include "harmonic/aero_transfer.hpp"
 #include "harmonic/fourier_basis.hpp"
+#include "harmonic/hbn_kernels.hpp"
 #include "harmonic/spectrum.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/damped_newton.hpp"
@@ -62,12 +63,7 @@ HbnSolution HbnSolution::resized(int n) const {
 namespace {
 // HB-N's Newton: partial pivoting (the system grows as 4 (2N + 1)), up to 30 step halvings.
 DampedNewtonOptions newton_options(const HbnOptions& options, int max_iterations) {
-  return {.max_iterations = max_iterations,
-          .residual_tolerance = options.residual_tolerance,
-          .step_tolerance = options.step_tolerance,
-          .max_halvings = 30,
-          .factorization = DampedNewtonOptions::Factorization::kPartialPivLu,
-          .min_rcond = 1e-15};
+  return hbn_newton_options(options.residual_tolerance, options.step_tolerance, max_iterations);
 }
 }  // namespace
 
@@ -369,16 +365,12 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
       const int region = dev.region(alpha[j]);
       const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
       const double d = load == 0 ? dev.lift(alpha[j], region) : dev.moment(alpha[j], region);
-      const double d2 = d * d, root = st.r20 + st.r22 * d2;
-      const double r1 = st.r10 + st.r12 * d2, r2 = root * root, r3c = st.r30 + st.r32 * d2, r3 = r3c * r2;
-      const double dr1 = 2.0 * st.r12 * d, dr2 = 4.0 * st.r22 * d * root, dr3 = 2.0 * st.r32 * d * r2 + r3c * dr2;
-      const double d_alpha = (dr1 * omega * c1[j] + dr2 * (cv[j] + d) + r2 + dr3 * sl * alpha_rate[j]) * sl;
-      const double d_rate = r3 * sl;
-      pointwise(j, kR1) = r1;
-      pointwise(j, kR2) = r2;
-      pointwise(j, kAlpha) = d_alpha;
-      pointwise(j, kRate) = d_rate;
-      pointwise(j, kOmega) = r1 * c1[j] + d_alpha * alpha_per_omega[j] + d_rate * rate_per_omega[j];
+      const StallSampleDerivatives p = stall_sample_derivatives(st, d, sl, cv[j], omega, c1[j], alpha_rate[j]);
+      pointwise(j, kR1) = p.r1;
+      pointwise(j, kR2) = p.r2;
+      pointwise(j, kAlpha) = p.d_alpha;
+      pointwise(j, kRate) = p.d_rate;
+      pointwise(j, kOmega) = p.r1 * c1[j] + p.d_alpha * alpha_per_omega[j] + p.d_rate * rate_per_omega[j];
     }
     const Eigen::MatrixXd means = products_ * pointwise;  // one pass over the samples
     const Eigen::Index rows = (2 + load) * w;
@@ -468,7 +460,6 @@ std::vector<double> HarmonicBalanceN::alpha_samples(const HbnSolution& x) const 
 
 HbnResult HarmonicBalanceN::newton(Eigen::VectorXd v, const std::vector<int>& active, int max_iterations) const {
   HbnResult result;
-  const int m = static_cast<int>(active.size());
   auto finish = [&](HbTermination t, std::string why) {
     result.termination = t;
     result.message = std::move(why);
@@ -476,35 +467,10 @@ HbnResult HarmonicBalanceN::newton(Eigen::VectorXd v, const std::vector<int>& ac
     describe(result);
     return result;
   };
-  // x: the active unknowns; the others stay at v's values. Inner solves balance only the stall
-  // equations (the last m rows), the full solve all of them.
-  auto with = [&](const Eigen::VectorXd& x) {
-    Eigen::VectorXd w = v;
-    for (int c = 0; c < m; ++c) w[active[static_cast<std::size_t>(c)]] = x[c];
-    return w;
-  };
-  DampedNewtonProblem problem;
-  problem.residual = [&](const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-    Eigen::VectorXd r;
-    evaluate<double>(with(x), r);
-    if (m == r.size()) {
-      f.swap(r);
-    } else {
-      f = r.tail(m);
-    }
-    return true;
-  };
-  problem.jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& jac) {
-    // The exact Jacobian of the discrete equations, restricted to the active unknowns and rows.
-    const Eigen::MatrixXd full = jacobian(with(x), system_.seconds_per_tau());
-    jac.resize(m, m);
-    for (int c = 0; c < m; ++c) jac.col(c) = full.col(active[static_cast<std::size_t>(c)]).tail(m);
-    return true;
-  };
-  Eigen::VectorXd x(m);
-  for (int c = 0; c < m; ++c) x[c] = v[active[static_cast<std::size_t>(c)]];
-  const DampedNewtonSummary summary = solve_damped_newton(newton_options(options_, max_iterations), problem, x);
-  v = with(x);
+  // Inner solves balance only the stall equations (the last m rows), the full solve all of them.
+  const DampedNewtonSummary summary = solve_hbn_subset(
+      newton_options(options_, max_iterations), [&](const Eigen::VectorXd& u, Eigen::VectorXd& r) { evaluate<double>(u, r); },
+      [&](const Eigen::VectorXd& u) { return jacobian(u, system_.seconds_per_tau()); }, active, v);
   result.iterations = summary.iterations;
   result.residual_norm = summary.residual_norm;
   result.step_norm = summary.step_norm;
@@ -631,28 +597,13 @@ std::vector<double> HarmonicBalanceN::state_at_phase(const HbnSolution& solution
   if (!valid_) return {};
   // Shifting the time origin by psi: harmonic n turns by n psi.
   HbnSolution x = solution.resized(n_);
-  for (FourierCoefficients* c : {&x.q1, &x.q2, &x.cl2, &x.cm2}) {
-    for (int n = 1; n <= n_; ++n) {
-      const double a = (*c)[2 * n - 1], b = (*c)[2 * n];
-      const double cs = std::cos(n * psi), sn = std::sin(n * psi);
-      (*c)[2 * n - 1] = a * cs + b * sn;
-      (*c)[2 * n] = b * cs - a * sn;
-    }
-  }
+  for (FourierCoefficients* c : {&x.q1, &x.q2, &x.cl2, &x.cm2}) *c = shifted_coefficients(*c, psi);
   const AeroelasticSystem& s = system_;
   std::vector<double> y(s.state_size(), 0.0);
   const FourierCoefficients* q[2] = {&x.q1, &x.q2};
   // Value and tau-rate at psi = 0 of a coefficient vector.
-  auto value = [&](const FourierCoefficients& c) {
-    double v = c[0];
-    for (int n = 1; n <= n_; ++n) v += c[2 * n - 1];
-    return v;
-  };
-  auto rate = [&](const FourierCoefficients& c) {
-    double v = 0.0;
-    for (int n = 1; n <= n_; ++n) v += n * x.omega * c[2 * n];
-    return v;
-  };
+  auto value = [](const FourierCoefficients& c) { return value_at_origin(c); };
+  auto rate = [&](const FourierCoefficients& c) { return rate_at_origin(c, x.omega); };
   for (int i = 0; i < 2; ++i) {
     y[s.index_q(i)] = value(*q[i]);
     y[s.index_rate(i)] = rate(*q[i]);

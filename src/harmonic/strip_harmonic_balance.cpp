@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <numbers>
 
+#include "harmonic/hbn_kernels.hpp"
 #include "harmonic/spectrum.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/damped_newton.hpp"
@@ -24,15 +25,6 @@ FourierCoefficients resized_coefficients(const FourierCoefficients& x, Eigen::In
   return y;
 }
 
-// HB-N's Newton (as HarmonicBalanceN's): partial pivoting, up to 30 step halvings.
-DampedNewtonOptions newton_options(const HbnOptions& options, int max_iterations) {
-  return {.max_iterations = max_iterations,
-          .residual_tolerance = options.residual_tolerance,
-          .step_tolerance = options.step_tolerance,
-          .max_halvings = 30,
-          .factorization = DampedNewtonOptions::Factorization::kPartialPivLu,
-          .min_rcond = 1e-15};
-}
 }  // namespace
 
 StripHbnSolution StripHbnSolution::resized(int n) const {
@@ -249,16 +241,12 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian(const Eigen::VectorXd& v, int pha
         const int region = dev.region(a);
         const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
         const double d = load == 0 ? dev.lift(a, region) : dev.moment(a, region);
-        const double d2v = d * d, root = sc.r20 + sc.r22 * d2v;
-        const double r1 = sc.r10 + sc.r12 * d2v, r2 = root * root, r3c = sc.r30 + sc.r32 * d2v, r3 = r3c * r2;
-        const double dr1 = 2.0 * sc.r12 * d, dr2 = 4.0 * sc.r22 * d * root, dr3 = 2.0 * sc.r32 * d * r2 + r3c * dr2;
-        const double d_alpha = (dr1 * omega * c1[j] + dr2 * (cv[j] + d) + r2 + dr3 * sl * alpha_rate(j, s)) * sl;
-        const double d_rate = r3 * sl;
-        pointwise(j, kR1) = r1;
-        pointwise(j, kR2) = r2;
-        pointwise(j, kAlpha) = d_alpha;
-        pointwise(j, kRate) = d_rate;
-        pointwise(j, kOmega) = r1 * c1[j] + d_alpha * alpha_per_omega(j, s) + d_rate * rate_per_omega(j, s);
+        const StallSampleDerivatives p = stall_sample_derivatives(sc, d, sl, cv[j], omega, c1[j], alpha_rate(j, s));
+        pointwise(j, kR1) = p.r1;
+        pointwise(j, kR2) = p.r2;
+        pointwise(j, kAlpha) = p.d_alpha;
+        pointwise(j, kRate) = p.d_rate;
+        pointwise(j, kOmega) = p.r1 * c1[j] + p.d_alpha * alpha_per_omega(j, s) + p.d_rate * rate_per_omega(j, s);
       }
       const Eigen::MatrixXd means = basis_.products * pointwise;  // one pass over the samples
       jac.block(col, col, w, w) = omega * omega * d2 + omega * (basis_.multiplication_operator(means.col(kR1)) * d1) +
@@ -321,7 +309,6 @@ Eigen::VectorXd StripHarmonicBalance::residual(const Eigen::VectorXd& v, int pha
 StripHbnResult StripHarmonicBalance::newton(Eigen::VectorXd v, int phase_mode, const std::vector<int>& active,
                                             int max_iterations) const {
   StripHbnResult result;
-  const int m = static_cast<int>(active.size());
   auto finish = [&](HbTermination t, std::string why) {
     result.termination = t;
     result.message = std::move(why);
@@ -329,34 +316,11 @@ StripHbnResult StripHarmonicBalance::newton(Eigen::VectorXd v, int phase_mode, c
     describe(result);
     return result;
   };
-  // x: the active unknowns, the others at v's values; an inner solve (the stall unknowns, which
-  // are last) balances only the last m rows.
-  auto with = [&](const Eigen::VectorXd& x) {
-    Eigen::VectorXd u = v;
-    for (int c = 0; c < m; ++c) u[active[static_cast<std::size_t>(c)]] = x[c];
-    return u;
-  };
-  DampedNewtonProblem problem;
-  problem.residual = [&](const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-    Eigen::VectorXd r;
-    evaluate(with(x), phase_mode, r);
-    if (m == r.size()) {
-      f.swap(r);
-    } else {
-      f = r.tail(m);
-    }
-    return true;
-  };
-  problem.jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& jac) {
-    const Eigen::MatrixXd full = jacobian(with(x), phase_mode);
-    jac.resize(m, m);
-    for (int c = 0; c < m; ++c) jac.col(c) = full.col(active[static_cast<std::size_t>(c)]).tail(m);
-    return true;
-  };
-  Eigen::VectorXd x(m);
-  for (int c = 0; c < m; ++c) x[c] = v[active[static_cast<std::size_t>(c)]];
-  const DampedNewtonSummary summary = solve_damped_newton(newton_options(options_, max_iterations), problem, x);
-  v = with(x);
+  // An inner solve (the stall unknowns, which are last) balances only the last rows.
+  const DampedNewtonSummary summary = solve_hbn_subset(
+      hbn_newton_options(options_.residual_tolerance, options_.step_tolerance, max_iterations),
+      [&](const Eigen::VectorXd& u, Eigen::VectorXd& r) { evaluate(u, phase_mode, r); },
+      [&](const Eigen::VectorXd& u) { return jacobian(u, phase_mode); }, active, v);
   result.iterations = summary.iterations;
   result.residual_norm = summary.residual_norm;
   result.step_norm = summary.step_norm;
@@ -456,25 +420,10 @@ std::vector<double> StripHarmonicBalance::state_at_phase(const StripHbnSolution&
   StripHbnSolution x = solution.resized(n_);
   x.q[x.phase_mode][1] = 0.0;
   for (std::vector<FourierCoefficients>* set : {&x.q, &x.cl2, &x.cm2}) {
-    for (FourierCoefficients& c : *set) {
-      for (int n = 1; n <= n_; ++n) {
-        const double a = c[2 * n - 1], b = c[2 * n];
-        const double cs = std::cos(n * psi), sn = std::sin(n * psi);
-        c[2 * n - 1] = a * cs + b * sn;
-        c[2 * n] = b * cs - a * sn;
-      }
-    }
+    for (FourierCoefficients& c : *set) c = shifted_coefficients(c, psi);
   }
-  auto value = [&](const FourierCoefficients& c) {
-    double v = c[0];
-    for (int n = 1; n <= n_; ++n) v += c[2 * n - 1];
-    return v;
-  };
-  auto rate = [&](const FourierCoefficients& c) {
-    double v = 0.0;
-    for (int n = 1; n <= n_; ++n) v += n * x.omega * c[2 * n];
-    return v;
-  };
+  auto value = [](const FourierCoefficients& c) { return value_at_origin(c); };
+  auto rate = [&](const FourierCoefficients& c) { return rate_at_origin(c, x.omega); };
   const StripAeroelasticSystem& s = system_;
   std::vector<double> y(s.state_size(), 0.0);
   for (int k = 0; k < n_modes_; ++k) {
