@@ -208,6 +208,10 @@ int run_hb(const HbArguments& a) {
       throw UsageError("hb --method hbn solves the cycle at a speed: give --speed U (--amplitude and --amplitudes "
                        "are the report's HB-1)");
     }
+    if (a.listing_constants) {
+      throw UsageError("--listing-constants: the FLUTTER listing's constants are the report's HB-1's; HB-N "
+                       "(--method hbn) evaluates with exact pi");
+    }
     check_harmonics(a.harmonics);
     check_outputs({{"CASE", a.input.path}}, {a.out.named()});
     check_speeds(c, fmt::format("{} {}", a.speed.flag, *speed), {*speed});

@@ -340,6 +340,7 @@ TEST_F(StripHbCliTest, HbnIsRefusedWithoutASpeedOnATwoModeCaseAndAnUnknownMethod
   run_failing({"hb", strip, "--method", "hbn", "--amplitude", "0.1"}, 2, "give --speed U");
   run_failing({"hb", strip, "--method", "hbn", "--speed", "12", "--harmonics", "0"}, 2, "--harmonics 0");
   run_failing({"hb", strip, "--method", "hb2", "--speed", "12"}, 2, "--method hb2: must be hb1");
+  run_failing({"hb", strip, "--method", "hbn", "--speed", "12", "--listing-constants"}, 2, "--listing-constants");
   run_failing({"hb", testing::shipped_case("stall-flutter-lco.toml"), "--method", "hbn", "--speed", "12"}, 2,
               "hb --method hbn runs strip-theory cases");
   run_failing({"hb", strip, "--speed", "12"}, 2, "use hb --method hbn --speed U");
