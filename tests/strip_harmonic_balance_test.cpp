@@ -299,6 +299,31 @@ TEST(StripHarmonicBalance, UnstalledItsStructureRowsVanishAtTheEigenvalueFlutter
   EXPECT_LT(at, 1e-5 * off) << at << " vs " << off;
 }
 
+TEST(StripHarmonicBalance, InvalidOptionsTheFrozenLawAndAMismatchedGuessAreRefusedSayingWhy) {
+  const Case c = strip_case(4);
+  HbnOptions bad;
+  bad.harmonics = 0;
+  const StripHarmonicBalance a(*c.strip, c.model.aero, c.model.root_angle_rad, 12.0, bad);
+  std::string why;
+  EXPECT_FALSE(a.valid(&why));
+  const StripHbnResult ra = a.solve(StripHbnSolution{});
+  EXPECT_EQ(ra.termination, HbTermination::kInvalidOptions);
+  EXPECT_NE(ra.message.find("HbnOptions::harmonics = 0 must be at least 1"), std::string::npos) << ra.message;
+  HbnOptions frozen;
+  frozen.frozen_coefficients = true;
+  const StripHarmonicBalance b(*c.strip, c.model.aero, c.model.root_angle_rad, 12.0, frozen);
+  EXPECT_FALSE(b.valid(&why));
+  EXPECT_NE(why.find("HbnOptions::frozen_coefficients = true must be false for strip theory"), std::string::npos) << why;
+  const StripHarmonicBalance ok(*c.strip, c.model.aero, c.model.root_angle_rad, 12.0, HbnOptions{});
+  StripHbnSolution two_modes;
+  two_modes.q.assign(2, FourierCoefficients::Zero(11));
+  const StripHbnResult rc = ok.solve(two_modes);
+  EXPECT_EQ(rc.termination, HbTermination::kInvalidInput);
+  EXPECT_NE(rc.message.find("has 2 modes (phase mode 0) for a structure of 4"), std::string::npos) << rc.message;
+  // Samples that resolve no harmonic give an empty guess, which solve refuses the same way.
+  EXPECT_TRUE(ok.guess_from_samples(StripCycleSamples{}).q.empty());
+}
+
 class StripHbCliTest : public testing::CliRunnerTest {
  protected:
   StripHbCliTest() : CliRunnerTest("stallflutter_strip_hb_cli_test_") {}
