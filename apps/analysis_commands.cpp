@@ -257,7 +257,8 @@ Command add_hb(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "hb",
       "The report's first-harmonic harmonic balance (HB-1, break-point polar): the stall-flutter "
-      "cycle at a prescribed torsion amplitude q2s, over a range of amplitudes, or at a speed");
+      "cycle at a prescribed torsion amplitude q2s, over a range of amplitudes, or at a speed; "
+      "--method hbn --speed U: HB-N of a strip-theory case");
   args->input.add_to(*cmd);
   args->amplitude.add_to(*cmd, "Solve at this prescribed amplitude, from the linear flutter point");
   args->amplitudes.add_to(*cmd,

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// The frequency-domain and static subcommands: `hb` (the report's first-harmonic harmonic
-/// balance), `linear` (unstalled flutter and divergence) and `static` (the static equilibrium
-/// with stall over a range of speeds). docs/commands.md is their reference.
+/// balance; with --method hbn, HB-N of a strip-theory case: apps/strip_hb.hpp), `linear`
+/// (unstalled flutter and divergence) and `static` (the static equilibrium with stall over a
+/// range of speeds). docs/commands.md is their reference.
 
 #include <CLI/CLI.hpp>
 
