@@ -9,6 +9,8 @@
 #include <type_traits>
 
 #include "harmonic/aero_transfer.hpp"
+#include "harmonic/fourier_basis.hpp"
+#include "harmonic/hbn_kernels.hpp"
 #include "harmonic/spectrum.hpp"
 #include "numerics/angles.hpp"
 #include "numerics/damped_newton.hpp"
@@ -61,12 +63,7 @@ HbnSolution HbnSolution::resized(int n) const {
 namespace {
 // HB-N's Newton: partial pivoting (the system grows as 4 (2N + 1)), up to 30 step halvings.
 DampedNewtonOptions newton_options(const HbnOptions& options, int max_iterations) {
-  return {.max_iterations = max_iterations,
-          .residual_tolerance = options.residual_tolerance,
-          .step_tolerance = options.step_tolerance,
-          .max_halvings = 30,
-          .factorization = DampedNewtonOptions::Factorization::kPartialPivLu,
-          .min_rcond = 1e-15};
+  return hbn_newton_options(options.residual_tolerance, options.step_tolerance, max_iterations);
 }
 }  // namespace
 
@@ -93,45 +90,15 @@ HarmonicBalanceN::HarmonicBalanceN(const ModelDefinition& definition, double spe
   // The kinks of dCz make the AFT projection converge like 1/M^2 only: 128 samples per
   // harmonic keep that aliasing below the truncation error up to N = 16 (measured).
   samples_ = options.samples > 0 ? options.samples : 128 * n_;
-  e0_.resize(samples_, width_);
-  e1_.resize(samples_, width_);
-  e2_.resize(samples_, width_);
-  projection_.resize(width_, samples_);
-  for (int j = 0; j < samples_; ++j) {
-    const double psi = 2.0 * std::numbers::pi * j / samples_;
-    e0_(j, 0) = 1.0;
-    e1_(j, 0) = e2_(j, 0) = 0.0;
-    projection_(0, j) = 1.0 / samples_;
-    for (int n = 1; n <= n_; ++n) {
-      const double c = std::cos(n * psi), s = std::sin(n * psi);
-      e0_(j, 2 * n - 1) = c;
-      e0_(j, 2 * n) = s;
-      e1_(j, 2 * n - 1) = -n * s;
-      e1_(j, 2 * n) = n * c;
-      e2_(j, 2 * n - 1) = -n * n * c;
-      e2_(j, 2 * n) = -n * n * s;
-      projection_(2 * n - 1, j) = 2.0 * c / samples_;
-      projection_(2 * n, j) = 2.0 * s / samples_;
-    }
-  }
-  // Mean products with cos(m psi), sin(m psi) up to m = 2N (multiplication_operator).
-  products_.resize(4 * n_ + 1, samples_);
-  for (int j = 0; j < samples_; ++j) {
-    const double psi = 2.0 * std::numbers::pi * j / samples_;
-    products_(0, j) = 1.0 / samples_;
-    for (int m = 1; m <= 2 * n_; ++m) {
-      products_(2 * m - 1, j) = std::cos(m * psi) / samples_;
-      products_(2 * m, j) = std::sin(m * psi) / samples_;
-    }
-  }
-  // d/dpsi of a cos(n psi) + b sin(n psi) has the coefficients (n b, -n a).
-  d1_ = Eigen::MatrixXd::Zero(width_, width_);
-  d2_ = Eigen::MatrixXd::Zero(width_, width_);
-  for (int n = 1; n <= n_; ++n) {
-    d1_(2 * n - 1, 2 * n) = n;
-    d1_(2 * n, 2 * n - 1) = -n;
-    d2_(2 * n - 1, 2 * n - 1) = d2_(2 * n, 2 * n) = -n * n;
-  }
+  const FourierBasis basis(n_, samples_);
+  e0_ = basis.e0;
+  e1_ = basis.e1;
+  e2_ = basis.e2;
+  projection_ = basis.projection;
+  products_ = basis.products;
+  d1_ = basis.d1;
+  d2_ = basis.d2;
+  basis_ = basis;
   e0c_ = e0_.cast<Complex>();
   e1c_ = e1_.cast<Complex>();
   e2c_ = e2_.cast<Complex>();
@@ -289,34 +256,7 @@ void HarmonicBalanceN::evaluate_at(const Vector<T>& v, const T& b_over_u, Vector
 }
 
 Eigen::MatrixXd HarmonicBalanceN::multiplication_operator(const Eigen::VectorXd& spectrum) const {
-  // T(a, b) = c_a mean_j(d_j phi_a(psi_j) phi_b(psi_j)), c_0 = 1, else 2: the product of two
-  // basis functions is a sum of two of order up to 2N, so T follows from d's mean products
-  // with cos(m psi) and sin(m psi), m <= 2N (products_ d), exactly (no use of orthogonality).
-  auto cos_mean = [&](int m) { return m == 0 ? spectrum[0] : spectrum[2 * std::abs(m) - 1]; };
-  auto sin_mean = [&](int m) { return m == 0 ? 0.0 : m > 0 ? spectrum[2 * m] : -spectrum[-2 * m]; };
-  Eigen::MatrixXd t(width_, width_);
-  for (int a = 0; a < width_; ++a) {
-    const int k = (a + 1) / 2;
-    const bool a_sine = a > 0 && a % 2 == 0;
-    for (int b = 0; b < width_; ++b) {
-      const int l = (b + 1) / 2;
-      const bool b_sine = b > 0 && b % 2 == 0;
-      double mean;
-      if (a == 0 || b == 0) {  // a constant factor: one function of order k + l
-        mean = (a_sine || b_sine) ? sin_mean(k + l) : cos_mean(k + l);
-      } else if (!a_sine && !b_sine) {
-        mean = 0.5 * (cos_mean(k - l) + cos_mean(k + l));
-      } else if (a_sine && b_sine) {
-        mean = 0.5 * (cos_mean(k - l) - cos_mean(k + l));
-      } else if (a_sine) {  // sin k cos l
-        mean = 0.5 * (sin_mean(k + l) + sin_mean(k - l));
-      } else {  // cos k sin l
-        mean = 0.5 * (sin_mean(k + l) - sin_mean(k - l));
-      }
-      t(a, b) = (a == 0 ? 1.0 : 2.0) * mean;
-    }
-  }
-  return t;
+  return basis_.multiplication_operator(spectrum);
 }
 
 Eigen::MatrixXd HarmonicBalanceN::complex_step_jacobian(const Eigen::VectorXd& v, double b_over_u) const {
@@ -425,16 +365,12 @@ Eigen::MatrixXd HarmonicBalanceN::jacobian(const Eigen::VectorXd& v, double b_ov
       const int region = dev.region(alpha[j]);
       const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
       const double d = load == 0 ? dev.lift(alpha[j], region) : dev.moment(alpha[j], region);
-      const double d2 = d * d, root = st.r20 + st.r22 * d2;
-      const double r1 = st.r10 + st.r12 * d2, r2 = root * root, r3c = st.r30 + st.r32 * d2, r3 = r3c * r2;
-      const double dr1 = 2.0 * st.r12 * d, dr2 = 4.0 * st.r22 * d * root, dr3 = 2.0 * st.r32 * d * r2 + r3c * dr2;
-      const double d_alpha = (dr1 * omega * c1[j] + dr2 * (cv[j] + d) + r2 + dr3 * sl * alpha_rate[j]) * sl;
-      const double d_rate = r3 * sl;
-      pointwise(j, kR1) = r1;
-      pointwise(j, kR2) = r2;
-      pointwise(j, kAlpha) = d_alpha;
-      pointwise(j, kRate) = d_rate;
-      pointwise(j, kOmega) = r1 * c1[j] + d_alpha * alpha_per_omega[j] + d_rate * rate_per_omega[j];
+      const StallSampleDerivatives p = stall_sample_derivatives(st, d, sl, cv[j], omega, c1[j], alpha_rate[j]);
+      pointwise(j, kR1) = p.r1;
+      pointwise(j, kR2) = p.r2;
+      pointwise(j, kAlpha) = p.d_alpha;
+      pointwise(j, kRate) = p.d_rate;
+      pointwise(j, kOmega) = p.r1 * c1[j] + p.d_alpha * alpha_per_omega[j] + p.d_rate * rate_per_omega[j];
     }
     const Eigen::MatrixXd means = products_ * pointwise;  // one pass over the samples
     const Eigen::Index rows = (2 + load) * w;
@@ -524,7 +460,6 @@ std::vector<double> HarmonicBalanceN::alpha_samples(const HbnSolution& x) const 
 
 HbnResult HarmonicBalanceN::newton(Eigen::VectorXd v, const std::vector<int>& active, int max_iterations) const {
   HbnResult result;
-  const int m = static_cast<int>(active.size());
   auto finish = [&](HbTermination t, std::string why) {
     result.termination = t;
     result.message = std::move(why);
@@ -532,35 +467,10 @@ HbnResult HarmonicBalanceN::newton(Eigen::VectorXd v, const std::vector<int>& ac
     describe(result);
     return result;
   };
-  // x: the active unknowns; the others stay at v's values. Inner solves balance only the stall
-  // equations (the last m rows), the full solve all of them.
-  auto with = [&](const Eigen::VectorXd& x) {
-    Eigen::VectorXd w = v;
-    for (int c = 0; c < m; ++c) w[active[static_cast<std::size_t>(c)]] = x[c];
-    return w;
-  };
-  DampedNewtonProblem problem;
-  problem.residual = [&](const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-    Eigen::VectorXd r;
-    evaluate<double>(with(x), r);
-    if (m == r.size()) {
-      f.swap(r);
-    } else {
-      f = r.tail(m);
-    }
-    return true;
-  };
-  problem.jacobian = [&](const Eigen::VectorXd& x, Eigen::MatrixXd& jac) {
-    // The exact Jacobian of the discrete equations, restricted to the active unknowns and rows.
-    const Eigen::MatrixXd full = jacobian(with(x), system_.seconds_per_tau());
-    jac.resize(m, m);
-    for (int c = 0; c < m; ++c) jac.col(c) = full.col(active[static_cast<std::size_t>(c)]).tail(m);
-    return true;
-  };
-  Eigen::VectorXd x(m);
-  for (int c = 0; c < m; ++c) x[c] = v[active[static_cast<std::size_t>(c)]];
-  const DampedNewtonSummary summary = solve_damped_newton(newton_options(options_, max_iterations), problem, x);
-  v = with(x);
+  // Inner solves balance only the stall equations (the last m rows), the full solve all of them.
+  const DampedNewtonSummary summary = solve_hbn_subset(
+      newton_options(options_, max_iterations), [&](const Eigen::VectorXd& u, Eigen::VectorXd& r) { evaluate<double>(u, r); },
+      [&](const Eigen::VectorXd& u) { return jacobian(u, system_.seconds_per_tau()); }, active, v);
   result.iterations = summary.iterations;
   result.residual_norm = summary.residual_norm;
   result.step_norm = summary.step_norm;
@@ -687,28 +597,13 @@ std::vector<double> HarmonicBalanceN::state_at_phase(const HbnSolution& solution
   if (!valid_) return {};
   // Shifting the time origin by psi: harmonic n turns by n psi.
   HbnSolution x = solution.resized(n_);
-  for (FourierCoefficients* c : {&x.q1, &x.q2, &x.cl2, &x.cm2}) {
-    for (int n = 1; n <= n_; ++n) {
-      const double a = (*c)[2 * n - 1], b = (*c)[2 * n];
-      const double cs = std::cos(n * psi), sn = std::sin(n * psi);
-      (*c)[2 * n - 1] = a * cs + b * sn;
-      (*c)[2 * n] = b * cs - a * sn;
-    }
-  }
+  for (FourierCoefficients* c : {&x.q1, &x.q2, &x.cl2, &x.cm2}) *c = shifted_coefficients(*c, psi);
   const AeroelasticSystem& s = system_;
   std::vector<double> y(s.state_size(), 0.0);
   const FourierCoefficients* q[2] = {&x.q1, &x.q2};
   // Value and tau-rate at psi = 0 of a coefficient vector.
-  auto value = [&](const FourierCoefficients& c) {
-    double v = c[0];
-    for (int n = 1; n <= n_; ++n) v += c[2 * n - 1];
-    return v;
-  };
-  auto rate = [&](const FourierCoefficients& c) {
-    double v = 0.0;
-    for (int n = 1; n <= n_; ++n) v += n * x.omega * c[2 * n];
-    return v;
-  };
+  auto value = [](const FourierCoefficients& c) { return value_at_origin(c); };
+  auto rate = [&](const FourierCoefficients& c) { return rate_at_origin(c, x.omega); };
   for (int i = 0; i < 2; ++i) {
     y[s.index_q(i)] = value(*q[i]);
     y[s.index_rate(i)] = rate(*q[i]);
