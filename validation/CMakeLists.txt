@@ -1,4 +1,4 @@
-add_executable(stallflutter_validate validate.cpp rig.cpp)
+add_executable(stallflutter_validate validate.cpp rig.cpp strip.cpp)
 target_link_libraries(stallflutter_validate PRIVATE stallflutter_core stallflutter_cli)
 if(STALLFLUTTER_BUILD_TESTS)
   # Regenerates validation/REPORT.md and its figures; minutes, so only with -L validation.
