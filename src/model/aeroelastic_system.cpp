@@ -115,8 +115,13 @@ double AeroelasticSystem::uniform_alpha_rate(double tau) const { return gust_.ra
                                                               Derived& r) const {
   r.q << y[0], y[1];
   r.v << y[2], y[3];
-  r.alpha_u = uniform_alpha(tau);
-  r.alpha_u_rate = uniform_alpha_rate(tau);
+  // Without a gust (the usual case) one test, not the gust window's twice.
+  r.alpha_u = root_angle_;
+  r.alpha_u_rate = 0.0;
+  if (gust_.length_tau > 0.0) [[unlikely]] {
+    r.alpha_u = uniform_alpha(tau);
+    r.alpha_u_rate = uniform_alpha_rate(tau);
+  }
   Eigen::Vector2d lag_load(y[index_lag(0, 0)], y[index_lag(0, 1)]);
   for (std::size_t k = 1; k < lag_poles(); ++k) lag_load += Eigen::Vector2d(y[index_lag(k, 0)], y[index_lag(k, 1)]);
   r.acc = acc_per_q_ * r.q + acc_per_v_ * r.v + acc_per_alpha_u_ * r.alpha_u +
