@@ -26,6 +26,7 @@
 #include "numerics/angles.hpp"
 #include "numerics/quadrature.hpp"
 #include "simulation/time_simulation.hpp"
+#include "test_cases.hpp"
 
 namespace stallflutter {
 namespace {
@@ -85,19 +86,12 @@ std::vector<std::vector<double>> sampled_modes(System& system, std::vector<doubl
   return caller.samples;
 }
 
-ModelDefinition stalling_section() {
-  ModelDefinition d;
-  d.structure.kind = StructureKind::kTypicalSection;
-  d.root_angle_rad = 8.0 * kRadPerDeg;
-  return d;
-}
-
 TEST(StripAeroelasticSystem, WithEqualShapesAtEveryStationIsTheReferenceStationModelThroughStall) {
   // Every station of a typical section sees the same angle of attack, so the strip model with
   // any number of stations is the reference-station model, stall included: the same q(tau)
   // through kinks at every station, to the integration tolerance (1e-11 relative, ~1e-9 over
   // the run's some hundred steps of accumulated error).
-  const ModelDefinition d = stalling_section();
+  const ModelDefinition d = testing::stalling_section();
   const double speed = 18.0;
   AeroelasticSystem reference(d, speed);
   const StructuralModel structure = build_structural_model(d);
@@ -329,7 +323,7 @@ TEST(StripSimulation, TheTimeDomainRunIsTheReferenceModelsWhenEveryStationShares
   // simulate_from_state on both systems of the typical section, from the same disturbed rest:
   // the same outcome and the same history, kinks at every station (tolerance: 1e-9 relative to
   // the motion, the two integrations' accumulated error at rtol 1e-11).
-  const ModelDefinition d = stalling_section();
+  const ModelDefinition d = testing::stalling_section();
   for (const double speed : {30.0, 40.0}) {
     AeroelasticSystem reference(d, speed);
     StripAeroelasticSystem strip(uniform_strip_structure(build_structural_model(d), d.semi_chord_m(), 4), d.aero,

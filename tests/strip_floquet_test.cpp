@@ -19,17 +19,11 @@
 #include "numerics/angles.hpp"
 #include "simulation/time_simulation.hpp"
 #include "stability/floquet.hpp"
+#include "test_cases.hpp"
 #include "studies/strip_simulation.hpp"
 
 namespace stallflutter {
 namespace {
-
-ModelDefinition stalling_section() {
-  ModelDefinition d;
-  d.structure.kind = StructureKind::kTypicalSection;
-  d.root_angle_rad = 8.0 * kRadPerDeg;
-  return d;
-}
 
 TEST(StripFloquet, OneStationSectionHasTheReferenceStationModelsMonodromyEigenvaluesThroughStall) {
   // The typical section at one strip station is the reference-station model (the reduction of
@@ -39,7 +33,7 @@ TEST(StripFloquet, OneStationSectionHasTheReferenceStationModelsMonodromyEigenva
   // reference lags are proportional for one station): its extra eigenvalues are exp(-p_k T),
   // below 1e-6 here, so the leading ones must be the strip system's. Tolerance 1e-7: both
   // monodromies at rtol 1e-10 over ~100 tau with central-difference Jacobians (step 1e-7).
-  const ModelDefinition d = stalling_section();
+  const ModelDefinition d = testing::stalling_section();
   const double speed = 18.0;
   AeroelasticSystem reference(d, speed);
   StripAeroelasticSystem strip(uniform_strip_structure(build_structural_model(d), d.semi_chord_m(), 1), d.aero,

@@ -32,4 +32,13 @@ inline ModelDefinition lee_price_wong_section() {
   return d;
 }
 
+/// The default typical section at an 8 deg root angle: a pitch-rate kick stalls it and it
+/// reattaches (the strip model's reductions to the reference-station model use it).
+inline ModelDefinition stalling_section() {
+  ModelDefinition d;
+  d.structure.kind = StructureKind::kTypicalSection;
+  d.root_angle_rad = 8.0 * kDegree;
+  return d;
+}
+
 }  // namespace stallflutter::testing
