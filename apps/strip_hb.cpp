@@ -4,12 +4,14 @@
 
 #include <iostream>
 #include <ostream>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "json_output.hpp"
 #include "strip_simulate.hpp"
+#include "studies/strip_harmonic.hpp"
 
 namespace stallflutter {
 
@@ -55,40 +57,21 @@ int run_strip_hb(const Case& c, const StripHbRequest& request, const FileOption&
   options.allow_unstable_aero = request.allow_unstable_aero;
   ProgressLine progress;
   options.progress = progress.callback();
-  const StripRun run = simulate_strip_case(c, request.speed_m_s, options);
+  StripRun run = simulate_strip_case(c, request.speed_m_s, options);
   progress.clear();
-  if (run.summary.outcome != Outcome::kLimitCycle) {
-    throw SolverFailure(fmt::format("no starting point for the harmonic balance at {:g} m/s: the time domain {}: {}; "
-                                    "HB-N starts from a settled limit cycle",
-                                    request.speed_m_s, to_string(run.summary.outcome), run.summary.termination));
+  StripHbnClimbOptions climb_options;
+  climb_options.harmonics = request.harmonics;
+  climb_options.max_iterations = request.max_iterations;
+  const StripHbnClimb climb =
+      strip_hbn_from_run(c.model, *c.strip, request.speed_m_s, std::move(run), options, climb_options);
+  switch (climb.termination) {
+    case StripHbnClimbTermination::kConverged: break;
+    case StripHbnClimbTermination::kInvalidOptions: throw UsageError(climb.message);
+    case StripHbnClimbTermination::kNoLimitCycle: throw SolverFailure(climb.message);
+    case StripHbnClimbTermination::kNotConverged: throw SolverFailure("harmonic balance failed: " + climb.message);
   }
   const StripStructure& structure = *c.strip;
-  StripAeroelasticSystem system(structure, c.model.aero, c.model.root_angle_rad, request.speed_m_s);
-  options.progress = {};
-  const StripCycleSamples samples = strip_cycle_samples(system, run.summary.cycle.samples, options, 256);
-  if (!samples.usable) throw SolverFailure("no starting point for the harmonic balance: " + samples.message);
-
-  // Climb N = 1, 2, 4, ... to the asked harmonics: each start is the last solution, padded.
-  std::vector<int> ladder;
-  for (int n = 1; n < request.harmonics; n *= 2) ladder.push_back(n);
-  ladder.push_back(request.harmonics);
-  StripHbnResult result;
-  for (std::size_t i = 0; i < ladder.size(); ++i) {
-    HbnOptions hbn;
-    hbn.harmonics = ladder[i];
-    hbn.max_iterations = request.max_iterations;
-    StripHarmonicBalance hb(structure, c.model.aero, c.model.root_angle_rad, request.speed_m_s, hbn);
-    std::string why;
-    if (!hb.valid(&why)) throw UsageError(why);
-    hb.set_monitor_station(run.monitor_station);
-    const StripHbnSolution start = i == 0 ? hb.guess_from_samples(samples) : result.solution.resized(ladder[i]);
-    result = hb.solve(start);
-    if (!result.converged()) {
-      throw SolverFailure(fmt::format("harmonic balance failed: {}: {}", result.BriefReport(),
-                                      i == 0 ? "from the time domain's cycle"
-                                             : fmt::format("from the converged HB-{}", ladder[i - 1])));
-    }
-  }
+  const StripHbnResult& result = climb.final();
   out.write([&](std::ostream& os) {
     os << "station,xi,alpha_mean_deg,alpha_amplitude_deg\n";
     for (int s = 0; s < structure.station_count(); ++s) {
@@ -98,10 +81,10 @@ int run_strip_hb(const Case& c, const StripHbRequest& request, const FileOption&
     }
   });
   if (request.json) {
-    print_json(strip_hb_json(result, structure.xi, run.summary.cycle.frequency_hz));
+    print_json(strip_hb_json(result, structure.xi, climb.run.summary.cycle.frequency_hz));
   } else {
     std::cout << result.FullReport();
-    std::cout << fmt::format("Time domain       frequency {:.8g} Hz (the starting cycle)\n", run.summary.cycle.frequency_hz);
+    std::cout << fmt::format("Time domain       frequency {:.8g} Hz (the starting cycle)\n", climb.run.summary.cycle.frequency_hz);
   }
   return kExitOk;
 }

@@ -2,9 +2,9 @@
 /// @file
 /// `hb --method hbn --speed U` on a strip-theory case (aero.spanwise = "strip"; docs/commands.md):
 /// the case's strip run at U (simulate_strip_case: the static equilibrium disturbed as `simulate`
-/// does), its settled cycle sampled again over one period (strip_cycle_samples), then HB-N with
-/// AFT at every station (StripHarmonicBalance) climbing N = 1, 2, 4, ... to the asked harmonics,
-/// each solve started from the previous solution padded.
+/// does), then the library's climb from it (strip_hbn_from_run, studies/strip_harmonic.hpp: the
+/// settled cycle sampled again over one period, HB-N with AFT at every station climbing
+/// N = 1, 2, 4, ... to the asked harmonics, each solve started from the previous solution padded).
 
 #include <string>
 
