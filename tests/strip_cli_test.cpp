@@ -245,10 +245,9 @@ TEST_F(StripCliTest, StallOnsetOfTheGolandWingIsWhereTheClosedFormTwistReachesTh
 
 TEST_F(StripCliTest, CommandsWithoutStripTheoryRefuseAStripCaseAndHb1PointsToHbN) {
   const std::string strip = shipped_case("stall-flutter-strip.toml");
-  for (const char* command : {"sweep", "crosscheck"}) {
+  for (const char* command : {"sweep"}) {  // crosscheck runs strip cases (strip_crosscheck_test.cpp)
     std::vector<std::string> args = {command, strip};
     if (std::string(command) == "sweep") args.insert(args.end(), {"--speeds", "10:12:3", "--method", "hb"});
-    if (std::string(command) == "crosscheck") args.insert(args.end(), {"--speed", "12"});
     run_failing(args, 2,
                 fmt::format("strip theory (aero.spanwise = \"strip\") is not supported by `{}` yet; use simulate or "
                             "linear",
