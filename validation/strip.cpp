@@ -22,6 +22,7 @@
 #include "numerics/angles.hpp"
 #include "sections.hpp"
 #include "simulation/time_simulation.hpp"
+#include "studies/strip_harmonic.hpp"
 #include "studies/strip_simulation.hpp"
 
 namespace stallflutter::validation {
@@ -71,19 +72,15 @@ SimulationOptions tight(SimulationOptions o) {
   return o;
 }
 
-StripLco strip_lco(const ModelDefinition& d, const Disturbance& disturbance, const StripStructure& s, double speed,
-                   const SimulationOptions& options) {
+// The cycle of a settled run described from its samples (see StripLco).
+StripLco describe(const ModelDefinition& d, const StripRun& run, const StripCycleSamples& samples) {
   StripLco l;
-  const StripRun run = simulate_strip(d, s, speed, disturbance, options, {.stability = false});
   l.outcome = to_string(run.summary.outcome);
-  if (run.summary.outcome != Outcome::kLimitCycle) return l;
-  StripAeroelasticSystem system(s, d.aero, d.root_angle_rad, speed);
-  const int m = 256;
-  const StripCycleSamples samples = strip_cycle_samples(system, run.summary.cycle.samples, options, m);
-  if (!samples.usable) return l;
+  if (run.summary.outcome != Outcome::kLimitCycle || !samples.usable) return l;
   l.settled = true;
   l.samples = samples;
   l.frequency_hz = run.summary.cycle.frequency_hz;
+  const auto m = static_cast<int>(samples.q.rows());
   const Eigen::Index n = samples.q.cols();
   Eigen::VectorXd a(n), b(n);
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -106,25 +103,21 @@ StripLco strip_lco(const ModelDefinition& d, const Disturbance& disturbance, con
   return l;
 }
 
-// HB-N climbed through `ladder` from a settled strip cycle (its samples re-integrated).
-struct StripHbnClimb {
-  std::vector<StripHbnResult> results;  // one per rung, up to the first that fails
-};
-StripHbnClimb strip_hbn_climb(const ModelDefinition& d, const StripStructure& s, double speed, const StripLco& td,
-                              const std::vector<int>& ladder) {
-  StripHbnClimb climb;
-  if (!td.settled) return climb;
-  for (std::size_t i = 0; i < ladder.size(); ++i) {
-    HbnOptions o;
-    o.harmonics = ladder[i];
-    o.max_iterations = 50;
-    StripHarmonicBalance hb(s, d.aero, d.root_angle_rad, speed, o);
-    const StripHbnSolution start = i == 0 ? hb.guess_from_samples(td.samples) : climb.results.back().solution.resized(ladder[i]);
-    StripHbnResult result = hb.solve(start);
-    if (!result.converged()) break;
-    climb.results.push_back(std::move(result));
-  }
-  return climb;
+StripLco strip_lco(const ModelDefinition& d, const Disturbance& disturbance, const StripStructure& s, double speed,
+                   const SimulationOptions& options) {
+  const StripRun run = simulate_strip(d, s, speed, disturbance, options, {.stability = false});
+  if (run.summary.outcome != Outcome::kLimitCycle) return describe(d, run, {});
+  StripAeroelasticSystem system(s, d.aero, d.root_angle_rad, speed);
+  return describe(d, run, strip_cycle_samples(system, run.summary.cycle.samples, options, 256));
+}
+
+// HB-N from the settled cycle up to `harmonics` (the library's climb N = 1, 2, 4, ...).
+StripHbnClimb climb_to(const ModelDefinition& d, const Disturbance& disturbance, const StripStructure& s, double speed,
+                       const SimulationOptions& options, int harmonics) {
+  StripHbnClimbOptions o;
+  o.harmonics = harmonics;
+  o.run.stability = false;
+  return strip_hbn_from_time_domain(d, s, speed, disturbance, options, o);
 }
 
 ModelDefinition with_modes(ModelDefinition d, int modes, int stations) {
@@ -187,12 +180,11 @@ void strip_stall(Report& r, const fs::path& root, const fs::path& data) {
     std::vector<std::vector<double>> rows(static_cast<std::size_t>(s.station_count()));
     for (int i = 0; i < s.station_count(); ++i) rows[static_cast<std::size_t>(i)] = {s.xi[i]};
     for (std::size_t v = 0; v < by_speed.size(); ++v) {
-      const StripHbnClimb climb = strip_hbn_climb(d, s, v == 0 ? 12.0 : 14.0, by_speed[v][3], {1, 2, 4, 8});
+      const StripHbnClimb climb = climb_to(d, c.disturbance, s, v == 0 ? 12.0 : 14.0, options, 8);
       for (int i = 0; i < s.station_count(); ++i) {
-        const bool ok = climb.results.size() == 4;
         const auto k = static_cast<std::size_t>(i);
-        rows[k].push_back(ok ? climb.results.back().station_alpha_mean_deg[k] : std::nan(""));
-        rows[k].push_back(ok ? climb.results.back().station_alpha_amplitude_deg[k] : std::nan(""));
+        rows[k].push_back(climb.converged() ? climb.final().station_alpha_mean_deg[k] : std::nan(""));
+        rows[k].push_back(climb.converged() ? climb.final().station_alpha_amplitude_deg[k] : std::nan(""));
       }
     }
     write_csv(data / "strip_stations.csv", "xi,alpha_mean_12_deg,alpha_amplitude_12_deg,alpha_mean_14_deg,alpha_amplitude_14_deg",
@@ -373,10 +365,10 @@ void strip_stall(Report& r, const fs::path& root, const fs::path& data) {
   for (double speed : {12.0, 14.0}) {
     const ModelDefinition d = with_modes(c.model, 2, 8);
     const StripStructure s = strip_structure_of(d).structure;
-    const StripLco td = strip_lco(d, c.disturbance, s, speed, options);
-    const StripHbnClimb climb = strip_hbn_climb(d, s, speed, td, {1, 2, 4, 8, 16});
+    const StripHbnClimb climb = climb_to(d, c.disturbance, s, speed, options, 16);
+    const StripLco td = describe(d, climb.run, climb.samples);
     std::string frequency = fmt::format("| {} f", speed), modal = "| modal";
-    for (const StripHbnResult& h : climb.results) {
+    for (const StripHbnResult& h : climb.climb) {
       double worst = 0.0;
       for (std::size_t k = 0; k < td.modal.size(); ++k) {
         worst = std::max(worst, std::abs(relative(h.modal_amplitudes[k], td.modal[k])));
@@ -384,8 +376,7 @@ void strip_stall(Report& r, const fs::path& root, const fs::path& data) {
       frequency += fmt::format(" | {:.1e}", std::abs(relative(h.frequency_hz, td.frequency_hz)));
       modal += fmt::format(" | {:.1e}", worst);
     }
-    const bool complete = climb.results.size() == 5;
-    const StripHbnResult* last = complete ? &climb.results.back() : nullptr;
+    const StripHbnResult* last = climb.converged() && td.settled ? &climb.final() : nullptr;
     double worst = 1.0;
     if (last) {
       worst = 0.0;
