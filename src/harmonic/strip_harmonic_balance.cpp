@@ -44,8 +44,7 @@ StripHarmonicBalance::StripHarmonicBalance(const StripStructure& structure, cons
       lag_(aero.lag_model()),
       stall_(aero.stall),
       options_(options),
-      root_angle_(root_angle_rad),
-      b_over_u_(structure.semi_chord_m / speed_m_s) {
+      root_angle_(root_angle_rad) {
   valid_ = options.IsValid(&invalid_why_);
   if (valid_ && options.frozen_coefficients) {
     valid_ = refuse(&invalid_why_, "HbnOptions::frozen_coefficients = true must be false for strip theory (the "
@@ -67,8 +66,7 @@ StripHarmonicBalance::StripHarmonicBalance(const StripStructure& structure, cons
   lift_theta_ = lift_weight_t_ * structure.theta;
   moment_h_ = moment_weight_t_ * structure.h_qc;
   moment_theta_ = moment_weight_t_ * structure.theta;
-  stiffness_ = structure.stiffness_omega * (b_over_u_ * b_over_u_);
-  damping_ = structure.damping_omega * b_over_u_;
+  speed_terms_ = speed_terms(speed_m_s);
   // The root angle's steady circulatory load, a0 C(0) per radian at every station.
   const double c0 = lag_.steady_value();
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(n_stations_);
@@ -80,7 +78,8 @@ bool StripHarmonicBalance::valid(std::string* why) const {
   return valid_;
 }
 
-void StripHarmonicBalance::impedance(double nu, Eigen::MatrixXcd& g, Eigen::MatrixXcd* dg) const {
+void StripHarmonicBalance::impedance(double nu, const SpeedTerms& speed, Eigen::MatrixXcd& g,
+                                     Eigen::MatrixXcd* dg) const {
   Complex c = lag_.direct, dc = 0.0;  // C(i nu) and dC(i nu)/dnu
   for (std::size_t k = 0; k < lag_.pole_count(); ++k) {
     const Complex den = kI * nu + lag_.poles[k];
@@ -88,8 +87,8 @@ void StripHarmonicBalance::impedance(double nu, Eigen::MatrixXcd& g, Eigen::Matr
     dc += -kI * lag_.residues[k] / (den * den);
   }
   const Eigen::MatrixXd& m = system_.structure().mass;
-  g = (stiffness_ - nu * nu * m).cast<Complex>() + kI * nu * damping_.cast<Complex>();
-  if (dg != nullptr) *dg = (-2.0 * nu * m).cast<Complex>() + kI * damping_.cast<Complex>();
+  g = (speed.stiffness - nu * nu * m).cast<Complex>() + kI * nu * speed.damping.cast<Complex>();
+  if (dg != nullptr) *dg = (-2.0 * nu * m).cast<Complex>() + kI * speed.damping.cast<Complex>();
   for (int x = 0; x < 2; ++x) {
     const OneraLoadCoefficients& k = x == 0 ? lift_ : moment_;
     const Eigen::MatrixXd& ph = x == 0 ? lift_h_ : moment_h_;
@@ -113,7 +112,8 @@ Eigen::MatrixXd StripHarmonicBalance::modal_matrix(const Eigen::VectorXd& v, int
   return q;
 }
 
-void StripHarmonicBalance::evaluate(const Eigen::VectorXd& v, int phase_mode, Eigen::VectorXd& r) const {
+void StripHarmonicBalance::evaluate(const Eigen::VectorXd& v, int phase_mode, const SpeedTerms& speed,
+                                    Eigen::VectorXd& r) const {
   const Eigen::Index w = width_, nq = n_modes_, ns = n_stations_;
   r.resize((nq + 2 * ns) * w);
   const double omega = v[phase_mode * w + 1];
@@ -128,7 +128,7 @@ void StripHarmonicBalance::evaluate(const Eigen::VectorXd& v, int phase_mode, Ei
   const Eigen::MatrixXd stall_load = lift_weight_t_ * cl2.transpose() + moment_weight_t_ * cm2.transpose();  // n x W
   Eigen::MatrixXcd g;
   for (int n = 0; n <= n_; ++n) {
-    impedance(n * omega, g, nullptr);
+    impedance(n * omega, speed, g, nullptr);
     if (n == 0) {
       const Eigen::VectorXd r0 = (g * q.row(0).transpose().cast<Complex>()).real() - root_load_ * root_angle_;
       for (Eigen::Index i = 0; i < nq; ++i) r[i * w] = r0[i] - stall_load(i, 0);
@@ -173,6 +173,11 @@ void StripHarmonicBalance::evaluate(const Eigen::VectorXd& v, int phase_mode, Ei
 
 Eigen::MatrixXd StripHarmonicBalance::jacobian(const Eigen::VectorXd& v, int phase_mode) const {
   if (!valid_) return {};
+  return jacobian_at(v, phase_mode, speed_terms_);
+}
+
+Eigen::MatrixXd StripHarmonicBalance::jacobian_at(const Eigen::VectorXd& v, int phase_mode,
+                                                  const SpeedTerms& speed) const {
   const Eigen::Index w = width_, nq = n_modes_, ns = n_stations_, size = (nq + 2 * ns) * w;
   Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(size, size);
   const Eigen::Index omega_slot = phase_mode * w + 1;
@@ -183,7 +188,7 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian(const Eigen::VectorXd& v, int pha
   // Structure rows: linear in the coefficients at fixed omega; d/domega = n dG/dnu Q_n.
   Eigen::MatrixXcd g, dg;
   for (int n = 0; n <= n_; ++n) {
-    impedance(n * omega, g, &dg);
+    impedance(n * omega, speed, g, &dg);
     const Eigen::MatrixXd gr = g.real(), gi = g.imag();
     for (Eigen::Index i = 0; i < nq; ++i) {
       for (Eigen::Index s = 0; s < ns; ++s) {
@@ -302,8 +307,49 @@ StripHbnSolution StripHarmonicBalance::unpack_unknowns(const Eigen::VectorXd& v,
 Eigen::VectorXd StripHarmonicBalance::residual(const Eigen::VectorXd& v, int phase_mode) const {
   if (!valid_) return {};
   Eigen::VectorXd r;
-  evaluate(v, phase_mode, r);
+  evaluate(v, phase_mode, speed_terms_, r);
   return r;
+}
+
+StripHarmonicBalance::SpeedTerms StripHarmonicBalance::speed_terms(double speed_m_s) const {
+  const StripStructure& st = system_.structure();
+  const double b_over_u = st.semi_chord_m / speed_m_s;
+  return {st.stiffness_omega * (b_over_u * b_over_u), st.damping_omega * b_over_u};
+}
+
+void StripHarmonicBalance::residual_with_speed(const Eigen::VectorXd& y, int phase_mode, Eigen::VectorXd& f,
+                                               Eigen::MatrixXd* jacobian) const {
+  if (!valid_) {
+    f.resize(0);
+    if (jacobian != nullptr) jacobian->resize(0, 0);
+    return;
+  }
+  const Eigen::Index size = y.size() - 1;
+  const double u = y[size];
+  const Eigen::VectorXd v = y.head(size);
+  const SpeedTerms speed = speed_terms(u);
+  evaluate(v, phase_mode, speed, f);
+  if (jacobian == nullptr) return;
+  jacobian->resize(size, size + 1);
+  jacobian->leftCols(size) = jacobian_at(v, phase_mode, speed);
+  // dr/dU: only the structure rows' K(U) = K_omega (b/U)^2 and D(U) = D_omega b/U move, so
+  // dG(nu)/dU = -(2 K(U) + i nu D(U)) / U applied to Q_n, in closed form.
+  Eigen::VectorXd column = Eigen::VectorXd::Zero(size);
+  const Eigen::Index w = width_, nq = n_modes_;
+  const double omega = v[phase_mode * w + 1];
+  const Eigen::MatrixXd q = modal_matrix(v, phase_mode);
+  const Eigen::MatrixXd dk = -2.0 / u * speed.stiffness, dd = -1.0 / u * speed.damping;
+  const Eigen::VectorXd r0 = dk * q.row(0).transpose();
+  for (Eigen::Index i = 0; i < nq; ++i) column[i * w] = r0[i];
+  for (int n = 1; n <= n_; ++n) {
+    const Eigen::VectorXcd phasor = q.row(2 * n - 1).transpose().cast<Complex>() - kI * q.row(2 * n).transpose().cast<Complex>();
+    const Eigen::VectorXcd rn = (dk.cast<Complex>() + kI * (n * omega) * dd.cast<Complex>()) * phasor;
+    for (Eigen::Index i = 0; i < nq; ++i) {
+      column[i * w + 2 * n - 1] = rn[i].real();
+      column[i * w + 2 * n] = -rn[i].imag();
+    }
+  }
+  jacobian->col(size) = column;
 }
 
 StripHbnResult StripHarmonicBalance::newton(Eigen::VectorXd v, int phase_mode, const std::vector<int>& active,
@@ -319,7 +365,7 @@ StripHbnResult StripHarmonicBalance::newton(Eigen::VectorXd v, int phase_mode, c
   // An inner solve (the stall unknowns, which are last) balances only the last rows.
   const DampedNewtonSummary summary = solve_hbn_subset(
       hbn_newton_options(options_.residual_tolerance, options_.step_tolerance, max_iterations),
-      [&](const Eigen::VectorXd& u, Eigen::VectorXd& r) { evaluate(u, phase_mode, r); },
+      [&](const Eigen::VectorXd& u, Eigen::VectorXd& r) { evaluate(u, phase_mode, speed_terms_, r); },
       [&](const Eigen::VectorXd& u) { return jacobian(u, phase_mode); }, active, v);
   result.iterations = summary.iterations;
   result.residual_norm = summary.residual_norm;

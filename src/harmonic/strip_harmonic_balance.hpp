@@ -113,6 +113,15 @@ class StripHarmonicBalance {
   [[nodiscard]] Eigen::VectorXd residual(const Eigen::VectorXd& v, int phase_mode) const;
   /// The analytic Jacobian d r / d v.
   [[nodiscard]] Eigen::MatrixXd jacobian(const Eigen::VectorXd& v, int phase_mode) const;
+  /// The residual with the airspeed an unknown, for continuation (continue_branch): y = (v, U),
+  /// v as pack_unknowns packs it and U in m/s; f = residual(v) of the solver built at U (the
+  /// stiffness K_omega (b/U)^2 and damping D_omega b/U of the structure rows follow y's U; the
+  /// stall rows, in reduced time, do not depend on U). If `jacobian` is not null, dF/dy
+  /// (size x (size + 1)): jacobian(v) at U, then the speed column in closed form,
+  /// -(2 K(U) + i nu D(U)) Q_n / U in the structure rows and zero in the stall rows (exact).
+  /// Empty when the solver is not valid().
+  void residual_with_speed(const Eigen::VectorXd& y, int phase_mode, Eigen::VectorXd& f,
+                           Eigen::MatrixXd* jacobian) const;
 
   /// Fourier coefficients of alpha_s at every station (linear in the modal ones: exact).
   [[nodiscard]] std::vector<FourierCoefficients> alpha_coefficients(const StripHbnSolution& x) const;
@@ -131,9 +140,15 @@ class StripHarmonicBalance {
   [[nodiscard]] const StripAeroelasticSystem& system() const { return system_; }
 
  private:
-  void evaluate(const Eigen::VectorXd& v, int phase_mode, Eigen::VectorXd& r) const;
+  // The speed's parts of the structure rows, per tau: K_omega (b/U)^2 and D_omega b/U.
+  struct SpeedTerms {
+    Eigen::MatrixXd stiffness, damping;
+  };
+  [[nodiscard]] SpeedTerms speed_terms(double speed_m_s) const;
+  void evaluate(const Eigen::VectorXd& v, int phase_mode, const SpeedTerms& speed, Eigen::VectorXd& r) const;
+  [[nodiscard]] Eigen::MatrixXd jacobian_at(const Eigen::VectorXd& v, int phase_mode, const SpeedTerms& speed) const;
   // The complex matrix G(nu) of the structure rows and its derivative in nu.
-  void impedance(double nu, Eigen::MatrixXcd& g, Eigen::MatrixXcd* dg) const;
+  void impedance(double nu, const SpeedTerms& speed, Eigen::MatrixXcd& g, Eigen::MatrixXcd* dg) const;
   [[nodiscard]] Eigen::MatrixXd modal_matrix(const Eigen::VectorXd& v, int phase_mode) const;  // W x n
   StripHbnResult newton(Eigen::VectorXd v, int phase_mode, const std::vector<int>& active, int max_iterations) const;
   [[nodiscard]] StripHbnSolution with_stall_parts(StripHbnSolution x) const;
@@ -144,7 +159,7 @@ class StripHarmonicBalance {
   LagModel lag_;
   OneraStallCoefficients stall_;
   HbnOptions options_;
-  double root_angle_ = 0.0, b_over_u_ = 0.0;
+  double root_angle_ = 0.0;
   bool valid_ = false;
   std::string invalid_why_;
   int n_ = 0, width_ = 0, n_modes_ = 0, n_stations_ = 0;
@@ -152,7 +167,7 @@ class StripHarmonicBalance {
   // Constant parts of G(nu): W_X^T H and W_X^T Theta (n x n), X = lift, moment; the stall loads
   // per unit CL2_s, CM2_s (n x N_s); the root angle's load per radian (n).
   Eigen::MatrixXd lift_h_, lift_theta_, moment_h_, moment_theta_, lift_weight_t_, moment_weight_t_;
-  Eigen::MatrixXd stiffness_, damping_;
+  SpeedTerms speed_terms_;  // at the construction speed
   Eigen::VectorXd root_load_;
 };
 
