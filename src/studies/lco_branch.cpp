@@ -47,6 +47,71 @@ std::string LcoBranch::BriefReport() const {
   return s + "; " + message;
 }
 
+void run_both_ways(const std::function<void()>& down, const std::function<void()>& up, int threads) {
+  if (threads <= 1) {
+    down();
+    up();
+    return;
+  }
+  std::exception_ptr failure;
+  {
+    const std::jthread worker([&] {
+      try {
+        up();
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+    down();
+  }  // joined
+  if (failure) std::rethrow_exception(failure);
+}
+
+AmplitudeBranch continue_amplitude_branch(const BranchResidual& residual, const Eigen::VectorXd& y0,
+                                          const Eigen::VectorXd& scale, double direction,
+                                          ContinuationOptions continuation, const BranchStability& stability,
+                                          Eigen::Index sine_slot, double minimum_amplitude) {
+  const double start_sign = y0[sine_slot] < 0.0 ? -1.0 : 1.0;
+  // A step small next to the amplitude crosses zero amplitude without landing near it.
+  continuation.stop = [sine_slot, start_sign, minimum_amplitude](const Eigen::VectorXd& y) {
+    return std::abs(y[sine_slot]) < minimum_amplitude || start_sign * y[sine_slot] < 0.0;
+  };
+  AmplitudeBranch a;
+  a.continuation = continue_branch(residual, y0, scale, direction, continuation, stability);
+  const std::vector<ContinuationPoint>& points = a.continuation.points;
+  // The last point past zero amplitude (not at it: that is the equilibrium, kept) is the mirror
+  // image: left out, the onset before it.
+  bool crossed = false;
+  while (a.kept < points.size()) {
+    if (start_sign * points[a.kept].y[sine_slot] <= -minimum_amplitude) {
+      crossed = true;
+      break;
+    }
+    ++a.kept;
+  }
+  auto amplitude = [&](std::size_t i) { return std::abs(points[i].y[sine_slot]); };
+  auto speed = [&](std::size_t i) { return points[i].y[points[i].y.size() - 1]; };
+  for (const Fold& f : a.continuation.folds) {
+    if (f.after_point + 1 < a.kept) a.fold_speeds_m_s.push_back(f.parameter);
+  }
+  a.onset = crossed || (a.kept > 0 && amplitude(a.kept - 1) < minimum_amplitude);
+  // The onset: amplitude -> 0, from the last three points that still oscillate.
+  std::vector<std::size_t> live;
+  for (std::size_t i = 0; i < a.kept; ++i) {
+    if (amplitude(i) >= minimum_amplitude) live.push_back(i);
+  }
+  if (live.size() >= 3 && (crossed || live.size() < a.kept)) {
+    const std::size_t i0 = live[live.size() - 3], i1 = live[live.size() - 2], i2 = live.back();
+    // Speed as a quadratic in the amplitude, evaluated at zero amplitude (Neville).
+    const double x0 = amplitude(i0), x1 = amplitude(i1), x2 = amplitude(i2);
+    const double l0 = x1 * x2 / ((x0 - x1) * (x0 - x2)), l1 = x0 * x2 / ((x1 - x0) * (x1 - x2)),
+                 l2 = x0 * x1 / ((x2 - x0) * (x2 - x1));
+    a.onset_found = true;
+    a.onset_speed_m_s = l0 * speed(i0) + l1 * speed(i1) + l2 * speed(i2);
+  }
+  return a;
+}
+
 LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_s, const HbnSolution& start,
                               double direction, const LcoBranchOptions& options) {
   auto refusal = [](std::string why) {
@@ -87,29 +152,16 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
     measure = orbit.converged() ? orbit.floquet.largest_nontrivial_modulus : NAN;
     return orbit.converged() && orbit.floquet.stable;
   };
-  ContinuationOptions continuation = options.continuation;
   const Eigen::Index q2_sine = (2 * options.harmonics + 1) + 2;  // q2's b1 in the unknowns
-  // The onset: the amplitude vanishes, or q2's b1 changes sign. Through zero amplitude the
-  // branch goes on as its mirror image (b1 -> -b1 at the same speeds: the same cycles half a
-  // period later), which a step small next to the amplitude crosses without landing near zero.
-  const double start_sign = y0[q2_sine] < 0.0 ? -1.0 : 1.0;
-  continuation.stop = [&options, q2_sine, start_sign](const Eigen::VectorXd& y) {
-    return std::abs(y[q2_sine]) < options.minimum_q2_amplitude || start_sign * y[q2_sine] < 0.0;
-  };
-  const ContinuationResult c =
-      continue_branch(residual, y0, scale, direction, continuation, options.stability ? floquet : BranchStability{});
+  const AmplitudeBranch a =
+      continue_amplitude_branch(residual, y0, scale, direction, options.continuation,
+                                options.stability ? floquet : BranchStability{}, q2_sine, options.minimum_q2_amplitude);
 
   LcoBranch branch;
-  branch.message = c.message;
+  branch.message = a.continuation.message;
   const double divergence_m_s = divergence_speed(definition);
-  // The last point past zero amplitude (not at it: that is the equilibrium, kept) is the mirror
-  // image: left out, the onset before it.
-  bool crossed = false;
-  for (const ContinuationPoint& p : c.points) {
-    if (start_sign * p.y[q2_sine] <= -options.minimum_q2_amplitude) {
-      crossed = true;
-      break;
-    }
+  for (std::size_t i = 0; i < a.kept; ++i) {
+    const ContinuationPoint& p = a.continuation.points[i];
     const double u = p.y[p.y.size() - 1];
     const HbnSolution solution = hbn.unpack_unknowns(p.y.head(p.y.size() - 1));
     LcoBranchPoint b;
@@ -127,53 +179,18 @@ LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_
     b.sanity = hb_sanity(u, b.alpha_mean_deg, divergence_m_s, options.alpha_limit_deg);
     branch.points.push_back(b);
   }
-  // A turning point in speed between the last point kept and its mirror image is the Hopf
-  // point itself (U(A) is even in A), not a fold.
-  for (const Fold& f : c.folds) {
-    if (f.after_point + 1 < branch.points.size()) branch.fold_speeds_m_s.push_back(f.parameter);
-  }
-  if (crossed || (!branch.points.empty() && branch.points.back().q2_amplitude < options.minimum_q2_amplitude)) {
-    branch.termination = LcoBranchTermination::kOnset;
-  }
-  // The onset: amplitude -> 0, from the last three points that still oscillate.
-  std::vector<const LcoBranchPoint*> live;
-  for (const LcoBranchPoint& p : branch.points) {
-    if (p.q2_amplitude >= options.minimum_q2_amplitude) live.push_back(&p);
-  }
-  if (live.size() >= 3 && (crossed || live.size() < branch.points.size())) {
-    const LcoBranchPoint &a = *live[live.size() - 3], &b = *live[live.size() - 2], &d = *live.back();
-    // Speed as a quadratic in the amplitude, evaluated at zero amplitude (Neville).
-    const double x0 = a.q2_amplitude, x1 = b.q2_amplitude, x2 = d.q2_amplitude;
-    const double l0 = x1 * x2 / ((x0 - x1) * (x0 - x2)), l1 = x0 * x2 / ((x1 - x0) * (x1 - x2)),
-                 l2 = x0 * x1 / ((x2 - x0) * (x2 - x1));
-    branch.onset_found = true;
-    branch.onset_speed_m_s = l0 * a.speed_m_s + l1 * b.speed_m_s + l2 * d.speed_m_s;
-  }
+  branch.fold_speeds_m_s = a.fold_speeds_m_s;
+  if (a.onset) branch.termination = LcoBranchTermination::kOnset;
+  branch.onset_found = a.onset_found;
+  branch.onset_speed_m_s = a.onset_speed_m_s;
   return branch;
 }
 
 LcoBranchPair continue_lco_branch_both_ways(const ModelDefinition& definition, double speed_m_s,
                                             const HbnSolution& start, const LcoBranchOptions& options, int threads) {
   LcoBranchPair b;
-  auto down = [&] { b.down = continue_lco_branch(definition, speed_m_s, start, -1.0, options); };
-  auto up = [&] { b.up = continue_lco_branch(definition, speed_m_s, start, 1.0, options); };
-  if (threads > 1) {
-    std::exception_ptr failure;
-    {
-      const std::jthread worker([&] {
-        try {
-          up();
-        } catch (...) {
-          failure = std::current_exception();
-        }
-      });
-      down();
-    }  // joined
-    if (failure) std::rethrow_exception(failure);
-  } else {
-    down();
-    up();
-  }
+  run_both_ways([&] { b.down = continue_lco_branch(definition, speed_m_s, start, -1.0, options); },
+                [&] { b.up = continue_lco_branch(definition, speed_m_s, start, 1.0, options); }, threads);
   b.points.assign(b.down.points.rbegin(), b.down.points.rend());
   if (!b.up.points.empty()) b.points.insert(b.points.end(), b.up.points.begin() + 1, b.up.points.end());
   return b;

@@ -6,6 +6,7 @@
 /// and the branch continued both ways from one solution: the pieces the bifurcation study, the
 /// cross-check and the validation share.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,31 @@ struct LcoBranchPair {
   /// (the start, which `down` already has).
   std::vector<LcoBranchPoint> points;
 };
+
+/// The part of an LCO branch's continuation that the two-mode and the strip branch share: y =
+/// (HB-N unknowns, U in m/s) continued by continue_branch, with the phase mode's sine coefficient
+/// b1 at y[sine_slot] (its cosine slot carries omega, so |b1| is its first harmonic). The branch
+/// stops where |b1| falls below minimum_amplitude or b1 changes sign (the onset: through zero
+/// amplitude the branch goes on as its mirror image, b1 -> -b1, the same cycles half a period
+/// later); the mirror image's points are left out (`kept`), a turning point between the last
+/// point kept and the mirror image (the Hopf point, U(A) even in A) is no fold, and the onset is
+/// extrapolated from the last three points with an amplitude (the speed quadratic in |b1|).
+/// Runs `down` then `up`, or `up` on a second thread while `down` runs when threads > 1 (an
+/// exception of either is rethrown after both ended).
+void run_both_ways(const std::function<void()>& down, const std::function<void()>& up, int threads);
+
+struct AmplitudeBranch {
+  ContinuationResult continuation;
+  std::size_t kept = 0;  ///< continuation.points' first `kept` are the branch
+  std::vector<double> fold_speeds_m_s;
+  bool onset = false;  ///< the amplitude vanished (LcoBranchTermination::kOnset)
+  bool onset_found = false;
+  double onset_speed_m_s = 0.0;
+};
+AmplitudeBranch continue_amplitude_branch(const BranchResidual& residual, const Eigen::VectorXd& y0,
+                                          const Eigen::VectorXd& scale, double direction,
+                                          ContinuationOptions continuation, const BranchStability& stability,
+                                          Eigen::Index sine_slot, double minimum_amplitude);
 
 /// Continues from an HB-N solution at `speed_m_s` towards higher (direction > 0) or lower speeds.
 LcoBranch continue_lco_branch(const ModelDefinition& definition, double speed_m_s, const HbnSolution& start,
