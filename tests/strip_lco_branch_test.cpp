@@ -220,6 +220,30 @@ TEST(StripLcoBranch, ItsPointAtThirteenMetresPerSecondMeetsTheSettledTimeDomainC
   EXPECT_LT(amplitude_error[1], 0.1 * amplitude_error[0]);
 }
 
+TEST(StripLcoBranch, WithStabilityItsStartIsStableWithTheSettledCyclesFloquetMultiplier) {
+  // At 12 m/s the time domain settles: the cycle is stable, and the largest nontrivial Floquet
+  // multiplier of the branch's first point (from the HB-4 state and period) is the settled
+  // cycle's (simulate_strip's Floquet, Krylov to 1e-8) to HB-4's closure error of the orbit:
+  // measured 0.354925 against 0.354988, 6e-5; bound 5e-4.
+  const Case c = strip_case(8);
+  const StripHbnResult& start = hb4_at_12();
+  ASSERT_TRUE(start.converged());
+  StripLcoBranchOptions o = branch_options();
+  o.stability = true;
+  o.continuation.max_points = 2;
+  const StripLcoBranch up = continue_strip_lco_branch(c.model, *c.strip, 12.0, start.solution, 1.0, o);
+  ASSERT_EQ(up.points.size(), 2u) << up.BriefReport();
+  const StripLcoBranchPoint& p = up.points.front();
+  ASSERT_TRUE(p.stability_known);
+  EXPECT_TRUE(p.stable);
+  StripRunOptions run_options;
+  const StripRun run = simulate_strip(c.model, *c.strip, 12.0, c.disturbance, tight_options(120.0), run_options);
+  ASSERT_TRUE(run.stability.has_value() && run.stability->usable()) << run.summary.FullReport();
+  RecordProperty("branch_multiplier", fmt::format("{:.6g}", p.largest_multiplier));
+  RecordProperty("td_multiplier", fmt::format("{:.6g}", run.stability->largest_nontrivial_modulus));
+  EXPECT_NEAR(p.largest_multiplier, run.stability->largest_nontrivial_modulus, 5e-4);
+}
+
 TEST(StripLcoBranch, InvalidOptionsAreRefusedNamingTheField) {
   const Case c = strip_case(8);
   StripHbnSolution x;
