@@ -151,7 +151,6 @@ int run_sweep_command(const SweepArguments& a) {
     throw UsageError("--descending: only with --continue (independent runs do not depend on their order)");
   }
   const Case c = a.input.load();
-  if (c.strip && options.method != BifurcationMethod::kTimeDomain) refuse_strip_theory(c, "sweep --method hb/both");
   check_outputs({{"CASE", a.input.path}}, {a.out.named(), {"--plot", a.plot}});
   if (!a.plot.empty()) check_plot_target("--plot", a.plot);
 

@@ -245,9 +245,8 @@ TEST_F(StripCliTest, StallOnsetOfTheGolandWingIsWhereTheClosedFormTwistReachesTh
 
 TEST_F(StripCliTest, CommandsWithoutStripTheoryRefuseAStripCaseAndHb1PointsToHbN) {
   const std::string strip = shipped_case("stall-flutter-strip.toml");
-  for (const char* command : {"sweep", "crosscheck"}) {
+  for (const char* command : {"crosscheck"}) {  // sweep --method hb runs the strip branch (strip_sweep_test)
     std::vector<std::string> args = {command, strip};
-    if (std::string(command) == "sweep") args.insert(args.end(), {"--speeds", "10:12:3", "--method", "hb"});
     if (std::string(command) == "crosscheck") args.insert(args.end(), {"--speed", "12"});
     run_failing(args, 2,
                 fmt::format("strip theory (aero.spanwise = \"strip\") is not supported by `{}` yet; use simulate or "

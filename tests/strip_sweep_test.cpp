@@ -87,9 +87,39 @@ TEST_F(StripSweepTest, ContinuedStripSweepStartsEachRunFromThePreviousEndState) 
   }
 }
 
-TEST_F(StripSweepTest, TheHarmonicBalanceBranchOfAStripCaseIsRefusedNamingTheMethod) {
-  run_failing({"sweep", shipped_case("stall-flutter-strip.toml"), "--speeds", "10:12:3", "--method", "both"}, 2,
-              "`sweep --method hb/both`");
+TEST_F(StripSweepTest, TheHarmonicBalanceBranchOfAStripCaseStartsAtTheSettledCycleAndIsStableAboveIt) {
+  // --method both at 8 stations, HB-4: the branch starts from the cycle settled at 10 m/s, so its
+  // first point is that cycle to HB-4's truncation (2.5e-5 in frequency and 7e-5 in alpha's
+  // amplitude measured at 16 stations; bound 1e-3), and every point up to 12 m/s is stable where
+  // its Floquet verdict is known (the time domain settles at every speed there).
+  const nlohmann::json j =
+      run_json({"sweep", shipped_case("stall-flutter-strip.toml"), "--set", "aero.strip_stations=8", "--speeds",
+                "10:12:3", "--method", "both", "--harmonics", "4", "--threads", "2"});
+  const nlohmann::json* td = nullptr;
+  std::vector<const nlohmann::json*> hb;
+  for (const nlohmann::json& row : j["rows"]) {
+    if (row["method"] == "td" && row["speed_m_s"].get<double>() == 10.0) td = &row;
+    if (row["method"] == "hb") hb.push_back(&row);
+  }
+  ASSERT_NE(td, nullptr);
+  ASSERT_EQ((*td)["outcome"], "limit_cycle");
+  ASSERT_GE(hb.size(), 10u) << j.dump();
+  const nlohmann::json& first = *hb.front();
+  EXPECT_DOUBLE_EQ(first["speed_m_s"].get<double>(), 10.0);
+  for (const char* key : {"frequency_hz", "alpha_amplitude_deg", "q2_amplitude"}) {
+    const double a = first[key].get<double>(), b = (*td)[key].get<double>();
+    EXPECT_NEAR(a / b, 1.0, 1e-3) << key;
+  }
+  int known = 0;
+  for (const nlohmann::json* row : hb) {
+    EXPECT_GE((*row)["speed_m_s"].get<double>(), 10.0 - 1e-9);
+    EXPECT_LE((*row)["speed_m_s"].get<double>(), 12.0 + 1e-9);
+    if ((*row)["stable"].is_null()) continue;
+    ++known;
+    EXPECT_EQ((*row)["stable"], true) << (*row)["speed_m_s"];
+  }
+  EXPECT_GE(known, static_cast<int>(hb.size()) / 2);
+  EXPECT_TRUE(j["hb_branches"].is_object() || j["hb_branches"].is_array()) << j["hb_branches"].dump();
 }
 
 }  // namespace

@@ -14,8 +14,13 @@
 
 namespace stallflutter {
 
-/// options.method must be kTimeDomain (the HB-N branch of strip theory is not continued here):
-/// otherwise, or when options.IsValid refuses, termination kInvalidOptions and nothing runs.
+/// With options.wants_branch(): the strip HB-N branch (strip_lco_branch.hpp) from the first
+/// settled cycles of the range (at most three tried; HB-N from the cycle's samples, then padded
+/// N = 2, 4, ..., harmonics), continued down and up over the range with the two-mode study's
+/// steps and Floquet at every point; its points as LcoBranchPoint (q2_amplitude the second
+/// mode's, alpha the monitor station's, no HbnSolution). No settled cycle: kNoStart (strip
+/// theory has no start at the flutter point). When options.IsValid refuses: kInvalidOptions and
+/// nothing runs.
 BifurcationStudy strip_sweep_study(const ModelDefinition& definition, const StripStructure& structure,
                                    const BifurcationStudyOptions& options);
 
