@@ -243,16 +243,9 @@ TEST_F(StripCliTest, StallOnsetOfTheGolandWingIsWhereTheClosedFormTwistReachesTh
   EXPECT_NEAR(j["stall_onset_speed_m_s"].get<double>(), onset, 2e-4 * onset);
 }
 
-TEST_F(StripCliTest, CommandsWithoutStripTheoryRefuseAStripCaseAndHb1PointsToHbN) {
+TEST_F(StripCliTest, TheReportsHb1RefusesAStripCaseAndPointsToHbN) {
+  // Every other command runs strip cases (strip_crosscheck_test, strip_sweep_test, strip_hb).
   const std::string strip = shipped_case("stall-flutter-strip.toml");
-  for (const char* command : {"sweep"}) {  // crosscheck runs strip cases (strip_crosscheck_test.cpp)
-    std::vector<std::string> args = {command, strip};
-    if (std::string(command) == "sweep") args.insert(args.end(), {"--speeds", "10:12:3", "--method", "hb"});
-    run_failing(args, 2,
-                fmt::format("strip theory (aero.spanwise = \"strip\") is not supported by `{}` yet; use simulate or "
-                            "linear",
-                            std::string(command) == "sweep" ? "sweep --method hb/both" : command));
-  }
   run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "the report's HB-1 is a two-mode, one-station method");
   run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "use hb --method hbn --speed U");
 }
