@@ -28,25 +28,12 @@
 #include "numerics/angles.hpp"
 #include "simulation/time_simulation.hpp"
 #include "test_cases.hpp"
+#include "settled_cycle.hpp"
 
 namespace stallflutter {
 namespace {
 
 std::string shipped(const std::string& name) { return std::string(STALLFLUTTER_SOURCE_DIR) + "/cases/" + name + ".toml"; }
-
-// The settled time-domain options of these tests: tight CVODE tolerances, so that the settled
-// cycle is known far below the 1e-6 / 1e-4 the comparison asks.
-SimulationOptions tight_options(double duration_s) {
-  SimulationOptions options;
-  options.record_history = false;
-  options.duration_s = duration_s;
-  options.settle_tolerance = 1e-9;
-  options.settle_cycles = 5;
-  options.cvode.tolerances.relative = 1e-10;
-  options.cvode.tolerances.absolute = 1e-12;
-  options.harmonic_samples = 1024;
-  return options;
-}
 
 // A strip run from the static equilibrium disturbed by q1 += 0.02, as `simulate` starts a case.
 struct StripCycle {
@@ -144,7 +131,7 @@ TEST(StripHarmonicBalance, WithTheReferenceStationsShapesAtEveryStationIsTheTwoM
   // A start on the stalled cycle: the two-mode HB-N from the time domain's cycle.
   Disturbance disturbance;
   disturbance.q << 0.02, 0.0;
-  const SimulationSummary td = simulate(d, speed, disturbance, tight_options(200.0));
+  const SimulationSummary td = simulate(d, speed, disturbance, testing::tight_options(200.0));
   ASSERT_EQ(td.outcome, Outcome::kLimitCycle) << td.FullReport();
   const HbnResult a = two_mode.solve(two_mode.guess_from_samples(td.cycle.samples, td.cycle.reduced_frequency));
   ASSERT_TRUE(a.converged()) << a.FullReport();
@@ -176,7 +163,8 @@ TEST(StripHarmonicBalance, ConvergesToTheSettledTimeDomainCycleOfAnEightStationS
   // first harmonics by N = 16; the time domain's own error is ~1e-9, far below.
   const Case c = strip_case(8);
   const double speed = 12.0;
-  const StripCycle td = settled_strip_cycle(*c.strip, c.model.aero, c.model.root_angle_rad, speed, tight_options(120.0));
+  const StripCycle td =
+      settled_strip_cycle(*c.strip, c.model.aero, c.model.root_angle_rad, speed, testing::tight_options(120.0));
   ASSERT_EQ(td.summary.outcome, Outcome::kLimitCycle) << td.summary.FullReport();
   ASSERT_TRUE(td.samples.usable) << td.samples.message;
   // The time domain's first harmonics, from its samples' spectrum (phase-free amplitudes).
@@ -223,7 +211,8 @@ TEST(StripHarmonicBalance, StateAtPhaseSatisfiesTheStructureAndLagEquationsOfThe
   // 1e-4: truncation ~1e-9 of the first harmonic).
   const Case c = strip_case(4);
   const double speed = 12.0;
-  const StripCycle td = settled_strip_cycle(*c.strip, c.model.aero, c.model.root_angle_rad, speed, tight_options(120.0));
+  const StripCycle td =
+      settled_strip_cycle(*c.strip, c.model.aero, c.model.root_angle_rad, speed, testing::tight_options(120.0));
   ASSERT_TRUE(td.samples.usable) << td.summary.FullReport();
   HbnOptions options;
   options.harmonics = 6;

@@ -19,6 +19,7 @@
 #include "harmonic/spectrum.hpp"
 #include "model/strip_aeroelastic_system.hpp"
 #include "studies/strip_simulation.hpp"
+#include "settled_cycle.hpp"
 
 namespace stallflutter {
 namespace {
@@ -29,24 +30,12 @@ Case strip_case(int stations) {
   return load_case(shipped("stall-flutter-strip"), {"aero.strip_stations=" + std::to_string(stations)});
 }
 
-SimulationOptions tight_options(double duration_s) {
-  SimulationOptions options;
-  options.record_history = false;
-  options.duration_s = duration_s;
-  options.settle_tolerance = 1e-9;
-  options.settle_cycles = 5;
-  options.cvode.tolerances.relative = 1e-10;
-  options.cvode.tolerances.absolute = 1e-12;
-  options.harmonic_samples = 1024;
-  return options;
-}
-
 // The settled strip cycle at `speed` (the case's disturbance, simulate_strip) sampled at 1024
 // points of one period.
 StripCycleSamples settled_samples(const Case& c, double speed, SimulationSummary* summary = nullptr) {
   StripRunOptions run_options;
   run_options.stability = false;
-  const SimulationOptions options = tight_options(120.0);
+  const SimulationOptions options = testing::tight_options(120.0);
   const StripRun run = simulate_strip(c.model, *c.strip, speed, c.disturbance, options, run_options);
   EXPECT_EQ(run.summary.outcome, Outcome::kLimitCycle) << run.summary.FullReport();
   if (summary != nullptr) *summary = run.summary;
@@ -237,7 +226,7 @@ TEST(StripLcoBranch, WithStabilityItsStartIsStableWithTheSettledCyclesFloquetMul
   ASSERT_TRUE(p.stability_known);
   EXPECT_TRUE(p.stable);
   StripRunOptions run_options;
-  const StripRun run = simulate_strip(c.model, *c.strip, 12.0, c.disturbance, tight_options(120.0), run_options);
+  const StripRun run = simulate_strip(c.model, *c.strip, 12.0, c.disturbance, testing::tight_options(120.0), run_options);
   ASSERT_TRUE(run.stability.has_value() && run.stability->usable()) << run.summary.FullReport();
   RecordProperty("branch_multiplier", fmt::format("{:.6g}", p.largest_multiplier));
   RecordProperty("td_multiplier", fmt::format("{:.6g}", run.stability->largest_nontrivial_modulus));

@@ -298,6 +298,17 @@ std::string BifurcationStudy::BriefReport() const {
   return fmt::format("Bifurcation study: {}: {}", to_string(termination), message);
 }
 
+void conclude_study(BifurcationStudy& study) {
+  study.message = fmt::format("{} root angles", study.angles.size());
+  for (const BifurcationAngle& a : study.angles) {
+    if (!a.usable()) {
+      study.termination = a.termination;
+      study.message = a.BriefReport();
+      break;
+    }
+  }
+}
+
 BifurcationStudy run_bifurcation_study(const ModelDefinition& definition, const BifurcationStudyOptions& options) {
   BifurcationStudy study;
   if (std::string why; !options.IsValid(&why)) {
@@ -338,14 +349,7 @@ BifurcationStudy run_bifurcation_study(const ModelDefinition& definition, const 
     account_for_branch(range, a);
     study.angles.push_back(std::move(a));
   }
-  study.message = fmt::format("{} root angles", study.angles.size());
-  for (const BifurcationAngle& a : study.angles) {
-    if (!a.usable()) {
-      study.termination = a.termination;
-      study.message = a.BriefReport();
-      break;
-    }
-  }
+  conclude_study(study);
   return study;
 }
 

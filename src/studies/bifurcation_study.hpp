@@ -123,4 +123,8 @@ struct BifurcationStudy {
 
 BifurcationStudy run_bifurcation_study(const ModelDefinition& definition, const BifurcationStudyOptions& options);
 
+/// The study's termination and message from its angles: "N root angles", or the first angle
+/// that is not usable (its termination and BriefReport). Shared with the strip study.
+void conclude_study(BifurcationStudy& study);
+
 }  // namespace stallflutter

@@ -171,14 +171,7 @@ BifurcationStudy strip_sweep_study(const ModelDefinition& definition, const Stri
     if (!a.branch.requested) a.message = fmt::format("{} time-domain runs, no branch asked for", a.td.size());
     study.angles.push_back(std::move(a));
   }
-  study.message = fmt::format("{} root angles", study.angles.size());
-  for (const BifurcationAngle& a : study.angles) {
-    if (!a.usable()) {
-      study.termination = a.termination;
-      study.message = a.BriefReport();
-      break;
-    }
-  }
+  conclude_study(study);
   return study;
 }
 
