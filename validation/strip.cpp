@@ -8,12 +8,14 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "harmonic/spectrum.hpp"
 #include "harmonic/strip_harmonic_balance.hpp"
 #include "modal_file.hpp"
 #include "model/linear_stability.hpp"
@@ -29,8 +31,8 @@ namespace stallflutter::validation {
 namespace {
 
 // A settled strip LCO described from the time domain alone: the frequency from the settled
-// period, the first harmonics of every mode from one more period sampled at 256 points (their
-// DFT: exact up to aliasing of harmonics 255 and above), the tip station's alpha amplitude from
+// period, the first harmonics of every mode from one more period sampled at 256 points
+// (periodic_spectrum: exact up to aliasing of harmonics 255 and above), the tip station's alpha amplitude from
 // those of q and q' (alpha_s = alpha_u + Theta_s q - H_s q', so its first harmonic is linear in
 // the modal ones).
 struct StripLco {
@@ -77,23 +79,19 @@ StripLco describe(const ModelDefinition& d, const StripRun& run, const StripCycl
   StripLco l;
   l.outcome = to_string(run.summary.outcome);
   if (run.summary.outcome != Outcome::kLimitCycle || !samples.usable) return l;
-  l.settled = true;
   l.samples = samples;
   l.frequency_hz = run.summary.cycle.frequency_hz;
-  const auto m = static_cast<int>(samples.q.rows());
   const Eigen::Index n = samples.q.cols();
   Eigen::VectorXd a(n), b(n);
   for (Eigen::Index k = 0; k < n; ++k) {
-    double ak = 0.0, bk = 0.0;
-    for (int j = 0; j < m; ++j) {
-      const double psi = 2.0 * std::numbers::pi * j / m;
-      ak += samples.q(j, k) * std::cos(psi);
-      bk += samples.q(j, k) * std::sin(psi);
-    }
-    a[k] = 2.0 * ak / m;
-    b[k] = 2.0 * bk / m;
-    l.modal.push_back(std::hypot(a[k], b[k]));
+    const SignalSpectrum spectrum =
+        periodic_spectrum(std::span<const double>(samples.q.col(k).data(), static_cast<std::size_t>(samples.q.rows())), 1, 1);
+    if (!spectrum.usable()) return l;
+    a[k] = spectrum.harmonics[0].cosine;
+    b[k] = spectrum.harmonics[0].sine;
+    l.modal.push_back(spectrum.harmonics[0].amplitude);
   }
+  l.settled = true;
   l.a = a;
   l.b = b;
   l.k = samples.reduced_frequency;
