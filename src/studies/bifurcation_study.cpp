@@ -118,12 +118,8 @@ void continue_through(const ModelDefinition& model, double speed, const HbnSolut
     const double q1_per_q2 = start.first_harmonic(start.q1) / start.first_harmonic(start.q2);
     o.q1_scale = std::isfinite(q1_per_q2) && q1_per_q2 > 0.0 ? q1_per_q2 * o.q2_scale : o.q2_scale;
   }
-  // Steps of at most a fortieth of the range (0.01 to 0.25 m/s): a smooth curve, and points
-  // close enough for linear interpolation between them to 1e-3 or so.
-  const double step = std::clamp((range.to - range.from) / 40.0, 0.01, 0.25);
-  o.continuation.max_step = step;
-  o.continuation.initial_step = std::min({0.05, step, first_step_max});
-  o.continuation.max_points = 100 + static_cast<int>(4.0 * (range.to - range.from) / step);
+  set_branch_steps(o.continuation, range.from, range.to);
+  o.continuation.initial_step = std::min(o.continuation.initial_step, first_step_max);
   o.continuation.parameter_min = range.from;
   o.continuation.parameter_max = parameter_max;
   LcoBranchPair both = continue_lco_branch_both_ways(model, speed, start, o, threads);
@@ -206,21 +202,6 @@ void continue_branch_from(const ModelDefinition& model, const std::vector<SweepP
   }
 }
 
-/// The angle's termination and message once its branch (if any) is known.
-void account_for_branch(const SpeedRange& range, BifurcationAngle& a) {
-  const BifurcationBranch& b = a.branch;
-  if (a.termination != BifurcationTermination::kBranch) return;
-  if (!b.requested) {
-    a.message = fmt::format("{} time-domain runs, no branch asked for", a.td.size());
-  } else if (b.points.empty()) {
-    a.termination = BifurcationTermination::kNoCycleInRange;
-    a.message =
-        fmt::format("the branch from {} has no cycle between {:.6g} and {:.6g} m/s", b.start, range.from, range.to);
-  } else {
-    a.message = fmt::format("the branch from {}: {} points in the range; low end: {}; high end: {}", b.start,
-                            b.points.size(), b.down.message, b.up.message);
-  }
-}
 
 }  // namespace
 
@@ -298,6 +279,27 @@ std::string BifurcationStudy::BriefReport() const {
   return fmt::format("Bifurcation study: {}: {}", to_string(termination), message);
 }
 
+void set_branch_steps(ContinuationOptions& continuation, double from_m_s, double to_m_s) {
+  const double step = std::clamp((to_m_s - from_m_s) / 40.0, 0.01, 0.25);
+  continuation.max_step = step;
+  continuation.initial_step = std::min(0.05, step);
+  continuation.max_points = 100 + static_cast<int>(4.0 * (to_m_s - from_m_s) / step);
+}
+
+void account_for_branch(double from_m_s, double to_m_s, BifurcationAngle& a) {
+  const BifurcationBranch& b = a.branch;
+  if (a.termination != BifurcationTermination::kBranch) return;
+  if (!b.requested) {
+    a.message = fmt::format("{} time-domain runs, no branch asked for", a.td.size());
+  } else if (b.points.empty()) {
+    a.termination = BifurcationTermination::kNoCycleInRange;
+    a.message = fmt::format("the branch from {} has no cycle between {:.6g} and {:.6g} m/s", b.start, from_m_s, to_m_s);
+  } else {
+    a.message = fmt::format("the branch from {}: {} points in the range; low end: {}; high end: {}", b.start,
+                            b.points.size(), b.down.message, b.up.message);
+  }
+}
+
 void conclude_study(BifurcationStudy& study) {
   study.message = fmt::format("{} root angles", study.angles.size());
   for (const BifurcationAngle& a : study.angles) {
@@ -346,7 +348,7 @@ BifurcationStudy run_bifurcation_study(const ModelDefinition& definition, const 
                            options.sweep.threads, a);
     }
     if (options.wants_time_domain()) a.td = std::move(td.points);
-    account_for_branch(range, a);
+    account_for_branch(range.from, range.to, a);
     study.angles.push_back(std::move(a));
   }
   conclude_study(study);

@@ -127,4 +127,15 @@ BifurcationStudy run_bifurcation_study(const ModelDefinition& definition, const 
 /// that is not usable (its termination and BriefReport). Shared with the strip study.
 void conclude_study(BifurcationStudy& study);
 
+/// The continuation steps of a study's branch over [from_m_s, to_m_s]: at most a fortieth of
+/// the range (0.01 to 0.25 m/s; a smooth curve, and points close enough for linear
+/// interpolation between them to 1e-3 or so), the first at most 0.05, and the bound on points
+/// that follows. Shared with the strip study.
+void set_branch_steps(ContinuationOptions& continuation, double from_m_s, double to_m_s);
+
+/// The angle's termination and message once its branch (if any) is known: the time-domain
+/// runs alone, no cycle of the branch in [from_m_s, to_m_s] (kNoCycleInRange), or the points in
+/// the range and how each end stopped. An angle that is not kBranch already keeps its own.
+void account_for_branch(double from_m_s, double to_m_s, BifurcationAngle& a);
+
 }  // namespace stallflutter

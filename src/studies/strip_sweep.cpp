@@ -97,10 +97,7 @@ void strip_branch(const ModelDefinition& model, const StripStructure& structure,
     o.harmonics = options.harmonics;
     o.stability = true;
     o.monitor_station = nearest_strip_station(structure, model.aero.strip_monitor_xi);
-    const double step = std::clamp((to - from) / 40.0, 0.01, 0.25);
-    o.continuation.max_step = step;
-    o.continuation.initial_step = std::min(0.05, step);
-    o.continuation.max_points = 100 + static_cast<int>(4.0 * (to - from) / step);
+    set_branch_steps(o.continuation, from, to);
     o.continuation.parameter_min = from;
     o.continuation.parameter_max = to;
     const StripLcoBranchPair both =
@@ -114,13 +111,6 @@ void strip_branch(const ModelDefinition& model, const StripStructure& structure,
           q.modal_amplitudes[static_cast<std::size_t>(start.solution.phase_mode)] >= o.minimum_amplitude) {
         b.points.push_back(as_branch_point(q, divergence_m_s, alpha_limit_deg));
       }
-    }
-    if (b.points.empty()) {
-      a.termination = BifurcationTermination::kNoCycleInRange;
-      a.message = fmt::format("the branch from {} has no cycle between {:.6g} and {:.6g} m/s", b.start, from, to);
-    } else {
-      a.message = fmt::format("the branch from {}: {} points in the range; low end: {}; high end: {}", b.start,
-                              b.points.size(), b.down.message, b.up.message);
     }
     return;
   }
@@ -168,7 +158,7 @@ BifurcationStudy strip_sweep_study(const ModelDefinition& definition, const Stri
       strip_branch(model, structure, td.points, options, study.divergence_speed_m_s, a);
     }
     if (options.wants_time_domain()) a.td = std::move(td.points);
-    if (!a.branch.requested) a.message = fmt::format("{} time-domain runs, no branch asked for", a.td.size());
+    account_for_branch(options.speed_min_m_s, options.speed_max_m_s, a);
     study.angles.push_back(std::move(a));
   }
   conclude_study(study);
