@@ -61,6 +61,7 @@ struct SimulateArguments {
   std::string out;
   std::string plot;
   std::string stations_out;
+  std::string stations_at = "end";
 };
 
 int run_simulate(const SimulateArguments& a) {
@@ -80,7 +81,8 @@ int run_simulate(const SimulateArguments& a) {
   options.allow_unstable_aero = a.allow_unstable_aero;
   options.integrator = parse_integrator(a.integrator);
   options.record_history = !a.out.empty() || !a.plot.empty();  // the plot draws the history
-  if (c.strip) return run_strip_simulate(c, speed, options, a.out, a.plot, a.stations_out, a.json);
+  const StationsRequest stations = parse_stations_at(a.stations_out, a.stations_at, options.duration_s);
+  if (c.strip) return run_strip_simulate(c, speed, options, a.out, a.plot, stations, a.json);
   check_run_or_refuse(c, speed, a.speed.given(), duration.has_value(), options);
   ProgressLine progress;
   options.progress = progress.callback();
@@ -133,9 +135,13 @@ Command add_simulate(CLI::App& app) {
                     "gnuplot into this PNG or SVG file",
                     "FILE.png|FILE.svg");
   add_output_option(*cmd, "--stations-out", args->stations_out,
-                    "Strip theory: write alpha, CL, CM and the stalled flag of every station at the end of the run, "
-                    "with its alpha amplitude, to this CSV file",
+                    "Strip theory: write alpha, CL, CM and the stalled flag of every station (at the end of the "
+                    "run, or as --stations-at says), with its alpha amplitude, to this CSV file",
                     "FILE.csv");
+  cmd->add_option("--stations-at", args->stations_at,
+                  "When --stations-out samples the span: end (default), cycle (every history row of the settled "
+                  "cycle's last period), or comma-separated times in s (each at the nearest history row)")
+      ->type_name("end|cycle|T1,T2,...");
   cmd->add_flag("--json", args->json, "Print the summary as one JSON object");
   cmd->add_flag("--allow-unstable-aero", args->allow_unstable_aero,
                 "Run an ONERA stall set whose stall oscillator is not damped by itself");

@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "command_support.hpp"
+#include "csv_text.hpp"
 #include "json_output.hpp"
 #include "output_files.hpp"
 #include "plots.hpp"
@@ -16,8 +17,7 @@
 
 namespace stallflutter {
 
-StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options) {
-  StripRunOptions run_options;
+StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options, StripRunOptions run_options) {
   run_options.stability = true;
   StripRun run = simulate_strip(c.model, *c.strip, speed_m_s, c.disturbance, std::move(options), run_options);
   switch (run.status) {
@@ -30,14 +30,43 @@ StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions 
   return run;
 }
 
-void write_strip_stations_csv(std::ostream& out, const StripRun& run) {
-  const StripAmplitudes a = strip_amplitudes(run);
-  out << "station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg\n";
-  for (std::size_t i = 0; i < run.final_stations.size(); ++i) {
-    const StripStationOutputs& o = run.final_stations[i];
-    out << fmt::format("{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{},{:.12g}\n", i + 1, run.xi[i], run.xi[i] * run.span_m,
-                       o.alpha * kDegPerRad, o.cl, o.cm, o.stalled ? 1 : 0, a.station_alpha_deg[i]);
+StationsRequest parse_stations_at(const std::string& path, const std::string& when, double duration_s) {
+  StationsRequest r;
+  r.path = path;
+  if (when == "end") return r;
+  if (path.empty()) throw UsageError(fmt::format("--stations-at '{}' needs --stations-out FILE.csv", when));
+  if (when == "cycle") {
+    r.settled_cycle = true;
+    return r;
   }
+  for (const CsvField& item : split_csv_fields(when)) {
+    const std::optional<double> t = parse_double(item.text);
+    if (!t || !(*t >= 0.0) || !(*t <= duration_s)) {
+      throw UsageError(fmt::format("--stations-at '{}': '{}' is not allowed: end, cycle, or comma-separated times in "
+                                   "[0, {}] s (the run's duration)",
+                                   when, item.text, duration_s));
+    }
+    r.times_s.push_back(*t);
+  }
+  return r;
+}
+
+void write_strip_stations_csv(std::ostream& out, const StripRun& run, bool at_end) {
+  const StripAmplitudes a = strip_amplitudes(run);
+  out << "t_s,station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg\n";
+  auto write = [&](double t_s, const std::vector<StripStationOutputs>& stations) {
+    for (std::size_t i = 0; i < stations.size(); ++i) {
+      const StripStationOutputs& o = stations[i];
+      out << fmt::format("{:.12g},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{},{:.12g}\n", t_s, i + 1, run.xi[i],
+                         run.xi[i] * run.span_m, o.alpha * kDegPerRad, o.cl, o.cm, o.stalled ? 1 : 0,
+                         a.station_alpha_deg[i]);
+    }
+  };
+  if (at_end) {
+    write(run.summary.end_time_s, run.final_stations);
+    return;
+  }
+  for (const StripSnapshot& snap : run.snapshots) write(snap.t_s, snap.stations);
 }
 
 void write_strip_history_csv(std::ostream& out, const StripRun& run) {
@@ -113,12 +142,15 @@ nlohmann::ordered_json strip_simulation_json(const StripRun& run) {
 }
 
 int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
-                       const std::string& plot, const std::string& stations_out, bool json) {
+                       const std::string& plot, const StationsRequest& stations, bool json) {
   check_speeds(c, fmt::format("the speed {} m/s (--speed or flow.speed_m_s)", speed_m_s), {speed_m_s});
   ProgressLine progress;
   SimulationOptions run_options = options;
   run_options.progress = progress.callback();
-  const StripRun run = simulate_strip_case(c, speed_m_s, run_options);
+  StripRunOptions strip_options;
+  strip_options.snapshot_times_s = stations.times_s;
+  strip_options.snapshot_settled_cycle = stations.settled_cycle;
+  const StripRun run = simulate_strip_case(c, speed_m_s, run_options, strip_options);
   progress.clear();
   const SimulationSummary& summary = run.summary;
   if (summary.outcome == Outcome::kFailed) {
@@ -127,14 +159,26 @@ int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions&
                                               "simulation.max_steps=N)"
                                             : ""));
   }
+  // Checked before anything is written: a refused request leaves no file.
+  if (stations.settled_cycle && summary.outcome != Outcome::kLimitCycle) {
+    throw SolverFailure(fmt::format("--stations-at cycle: the run ended {} ({}), not in a settled limit cycle; use "
+                                    "--stations-at end or times in s",
+                                    to_string(summary.outcome), summary.termination));
+  }
   if (!plot.empty()) {
     plot_time_history(plot, summary.history,
                       fmt::format("{} at {:.6g} m/s: {}", c.model.name.empty() ? c.source_path : c.model.name,
                                   speed_m_s, to_string(summary.outcome)));
   }
   if (!out.empty()) write_file_atomically(out, [&](std::ostream& os) { write_strip_history_csv(os, run); });
-  if (!stations_out.empty()) {
-    write_file_atomically(stations_out, [&](std::ostream& os) { write_strip_stations_csv(os, run); });
+  if (!stations.path.empty()) {
+    write_file_atomically(stations.path, [&](std::ostream& os) { write_strip_stations_csv(os, run, stations.at_end()); });
+    const std::size_t past_end = stations.times_s.size() - std::min(stations.times_s.size(), run.snapshots.size());
+    if (past_end > 0) {
+      std::cerr << fmt::format("note: --stations-at: {} of the times lie past the end of the run (t = {:.6g} s) and "
+                               "are left out of {}\n",
+                               past_end, summary.end_time_s, stations.path);
+    }
   }
   if (json) {
     print_json(strip_simulation_json(run));

@@ -18,10 +18,26 @@
 namespace stallflutter {
 
 /// Runs `c` (with c.strip set) at `speed_m_s`: simulate_strip (studies/strip_simulation.hpp)
-/// with the stability of a settled cycle. Throws UsageError for a disturbance the strip run does
-/// not take (an impulse; q2 with one mode), naming the case file and the key, and SolverFailure
-/// for inadmissible aerodynamics; no static equilibrium is the outcome "diverged".
-StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options);
+/// with the stability of a settled cycle (run_options.stability is set; its snapshot requests
+/// are kept). Throws UsageError for a disturbance the strip run does not take (an impulse; q2
+/// with one mode), naming the case file and the key, and SolverFailure for inadmissible
+/// aerodynamics; no static equilibrium is the outcome "diverged".
+StripRun simulate_strip_case(const Case& c, double speed_m_s, SimulationOptions options,
+                             StripRunOptions run_options = {});
+
+/// What `--stations-out FILE --stations-at WHEN` asks for: WHEN is "end" (the default: the state
+/// the run ended in), "cycle" (every history row of the settled cycle's last period; refused
+/// after a run that did not settle) or comma-separated times in s.
+struct StationsRequest {
+  std::string path;  ///< empty: no span-wise output
+  std::vector<double> times_s;
+  bool settled_cycle = false;
+
+  [[nodiscard]] bool at_end() const { return times_s.empty() && !settled_cycle; }
+};
+/// Parses --stations-at: throws UsageError naming the option, the value and what is allowed
+/// (end, cycle, or times in [0, duration_s] s).
+StationsRequest parse_stations_at(const std::string& path, const std::string& when, double duration_s);
 
 /// "Stability ..." of `simulate`'s report (defined in commands.cpp, shared by both systems).
 std::string stability_line(const FloquetResult& f);
@@ -39,11 +55,13 @@ struct StripAmplitudes {
 };
 StripAmplitudes strip_amplitudes(const StripRun& run);
 
-/// `--stations-out`: one row per station, root to tip:
-/// station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg — alpha, CL, CM (quarter chord) and
-/// the stalled flag at the end of the run (for a limit cycle: the point of the settled cycle
-/// where it stopped), and the station's alpha amplitude as strip_amplitudes measures it.
-void write_strip_stations_csv(std::ostream& out, const StripRun& run);
+/// `--stations-out`: one row per snapshot and station, root to tip:
+/// t_s,station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg — alpha, CL, CM (quarter chord)
+/// and the stalled flag at the snapshot's time, and the station's alpha amplitude as
+/// strip_amplitudes measures it. The snapshots are the run's (StripRun::snapshots) unless
+/// `at_end`: then the state the run ended in (for a limit cycle, the point of the settled cycle
+/// where it stopped), at t_s = the run's end time.
+void write_strip_stations_csv(std::ostream& out, const StripRun& run, bool at_end);
 
 /// simulation_json of the run plus strip_modes, strip_stations, stations_xi, monitor_station_xi,
 /// modal_amplitudes (q1..qn), station_alpha_amplitudes_deg and the strip equilibrium as
@@ -55,6 +73,6 @@ nlohmann::ordered_json strip_simulation_json(const StripRun& run);
 /// A settled cycle's stability is printed as the two-mode run's (stability_line) and in the JSON
 /// (simulation_json's stability).
 int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions& options, const std::string& out,
-                       const std::string& plot, const std::string& stations_out, bool json);
+                       const std::string& plot, const StationsRequest& stations, bool json);
 
 }  // namespace stallflutter

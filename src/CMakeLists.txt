@@ -32,7 +32,8 @@ target_link_libraries(stallflutter_integrators PUBLIC
   SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunnonlinsolfixedpoint_shared SUNDIALS::sunnonlinsolnewton_shared)
-target_link_libraries(stallflutter_integrators PRIVATE Boost::headers)
+target_link_libraries(stallflutter_integrators PRIVATE Boost::headers)  # Boost.Odeint
+target_link_libraries(stallflutter_studies PRIVATE Boost::headers)  # Boost.Random's Sobol, Boost.Math's normal
 
 add_library(stallflutter_core INTERFACE)
 target_link_libraries(stallflutter_core INTERFACE ${all_layers})

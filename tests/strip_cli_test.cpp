@@ -250,4 +250,65 @@ TEST_F(StripCliTest, TheReportsHb1RefusesAStripCaseAndPointsToHbN) {
   run_failing({"hb", strip, "--amplitude", "0.1"}, 2, "use hb --method hbn --speed U");
 }
 
+TEST_F(StripCliTest, StationsOutAtChosenTimesIsTheHistoryRowNearestEachTimeAndOverTheSettledCycleItsAmplitude) {
+  const std::string strip = shipped_case("stall-flutter-strip.toml");
+  const std::string history = (dir_ / "history.csv").string(), stations = (dir_ / "stations.csv").string();
+  ASSERT_EQ(run({"simulate", strip, "--duration", "1", "--integrator", "fehlberg78", "--out", history,
+                 "--stations-out", stations, "--stations-at", "0.5, 0.25,0"})
+                .exit_code,
+            0);
+  const Csv h = read_csv(history), st = read_csv(stations);
+  EXPECT_EQ(st.header, "t_s,station,xi,y_m,alpha_deg,cl,cm,stalled,alpha_amplitude_deg");
+  ASSERT_EQ(st.rows.size(), 3u * 16u);
+  const std::vector<double> t = column(h, "t_s"), alpha = column(h, "alpha_deg"), cl = column(h, "cl");
+  const std::vector<double> requested = {0.5, 0.25, 0.0};
+  const double interval = t[1] - t[0];
+  for (std::size_t k = 0; k < requested.size(); ++k) {
+    // The monitor (by default the tip: station 16) is what the history's two-mode columns show:
+    // its alpha from the state by station_alphas there, its loads by station_outputs here.
+    const std::vector<std::string>& tip = st.rows[16 * k + 15];
+    ASSERT_EQ(tip[1], "16");
+    const double t_row = number(tip[0]);
+    EXPECT_LE(std::abs(t_row - requested[k]), 0.5 * interval + 1e-12) << "snapshot " << k;
+    const auto row = static_cast<std::size_t>(std::lround(t_row / interval));
+    ASSERT_LT(row, t.size());
+    EXPECT_NEAR(t[row], t_row, 1e-9);
+    EXPECT_NEAR(number(tip[4]), alpha[row], 1e-10 * (1.0 + std::abs(alpha[row]))) << "snapshot " << k;
+    EXPECT_NEAR(number(tip[5]), cl[row], 1e-10 * (1.0 + std::abs(cl[row]))) << "snapshot " << k;
+  }
+
+  // Over the settled cycle: the rows of its last period, whose half range at each station is the
+  // alpha amplitude the same file reports (both measured on those history rows).
+  ASSERT_EQ(run({"simulate", strip, "--integrator", "fehlberg78", "--stations-out", stations, "--stations-at", "cycle"})
+                .exit_code,
+            0);
+  const Csv cycle = read_csv(stations);
+  ASSERT_GT(cycle.rows.size(), 16u * 20u);
+  ASSERT_EQ(cycle.rows.size() % 16u, 0u);
+  for (std::size_t s = 0; s < 16; ++s) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t r = s; r < cycle.rows.size(); r += 16) {
+      lo = std::min(lo, number(cycle.rows[r][4]));
+      hi = std::max(hi, number(cycle.rows[r][4]));
+    }
+    const double amplitude = number(cycle.rows[s][8]);
+    EXPECT_NEAR(0.5 * (hi - lo), amplitude, 1e-9 * amplitude) << "station " << s + 1;
+  }
+  EXPECT_GT(number(cycle.rows[15][8]), 1.0);  // the tip's stall-flutter cycle: degrees, not a trace
+}
+
+TEST_F(StripCliTest, StationsAtRefusesTimesOutsideTheRunAnUnsettledCycleAndAMissingFileLeavingNoFile) {
+  const std::string strip = shipped_case("stall-flutter-strip.toml");
+  const std::string stations = (dir_ / "stations.csv").string();
+  run_failing({"simulate", strip, "--duration", "1", "--stations-out", stations, "--stations-at", "2"}, 2,
+              "--stations-at '2': '2' is not allowed: end, cycle, or comma-separated times in [0, 1] s");
+  run_failing({"simulate", strip, "--duration", "1", "--stations-at", "0.5"}, 2,
+              "--stations-at '0.5' needs --stations-out FILE.csv");
+  // 1 s is too short to settle: no cycle to sample, and nothing written.
+  run_failing({"simulate", strip, "--duration", "1", "--integrator", "fehlberg78", "--stations-out", stations,
+               "--stations-at", "cycle"},
+              3, "--stations-at cycle: the run ended unsettled");
+  EXPECT_FALSE(std::filesystem::exists(stations));
+}
+
 }  // namespace

@@ -14,6 +14,7 @@
 #include "studies/crosscheck.hpp"
 #include "studies/lco_branch.hpp"
 #include "studies/speed_sweep.hpp"
+#include "studies/strip_simulation.hpp"
 #include "test_cases.hpp"
 
 namespace stallflutter {
@@ -34,6 +35,30 @@ TEST(SweepOptions, NegativeThreadsAndMaxStepAreRefusedByName) {
   EXPECT_THAT(why, HasSubstr("SweepOptions::max_step_s"));
   o.max_step_s = -0.1;
   EXPECT_FALSE(o.IsValid(nullptr));
+}
+
+TEST(StripRunOptions, ANonFiniteStartStateItsSpeedAndANegativeSnapshotTimeAreRefusedByName) {
+  std::string why;
+  EXPECT_TRUE(StripRunOptions{}.IsValid(&why));
+  StripRunOptions o;
+  o.start_state = {0.0, NAN};
+  o.start_state_speed_m_s = 12.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("StripRunOptions::start_state must be finite"));
+  o.start_state = {0.0, 0.0};
+  o.start_state_speed_m_s = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("StripRunOptions::start_state_speed_m_s = 0"));
+  o = StripRunOptions{};
+  o.snapshot_times_s = {0.5, -1.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("StripRunOptions::snapshot_times_s holds -1 s"));
+  o.snapshot_times_s = {INFINITY};
+  EXPECT_FALSE(o.IsValid(nullptr));
+  o = StripRunOptions{};
+  o.floquet.stability_tolerance = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("FloquetOptions::stability_tolerance"));
 }
 
 TEST(SweepOptions, TheSweepReturnsTheRefusalAndRunsNothing) {

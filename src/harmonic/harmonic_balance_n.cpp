@@ -557,17 +557,7 @@ HbnSolution HarmonicBalanceN::guess_from_samples(const SettledSamples& samples, 
 }
 
 HbnSolution HarmonicBalanceN::guess_from_limit_cycle(const LimitCycle& cycle) const {
-  // x = c cos(psi) + s sin(psi) = A sin(psi + delta); move the origin to psi + delta2.
-  const double d1 = std::atan2(cycle.q1.cosine, cycle.q1.sine);
-  const double d2 = std::atan2(cycle.q2.cosine, cycle.q2.sine);
-  Hb1State s;
-  s.q10 = cycle.q1.mean;
-  s.q20 = cycle.q2.mean;
-  s.q1s = cycle.q1.first_harmonic * std::cos(d1 - d2);
-  s.q1c = cycle.q1.first_harmonic * std::sin(d1 - d2);
-  s.q2s = cycle.q2.first_harmonic;
-  s.reduced_frequency = cycle.reduced_frequency;
-  return guess_from_report(s);
+  return guess_from_report(hb1_state_of_cycle(cycle));
 }
 
 double HarmonicBalanceN::phase_of_maximum(const HbnSolution& solution, int mode) const {

@@ -569,7 +569,7 @@ Hb1Result ReportHarmonicBalance::linear_flutter_guess(double amplitude) const {
   return r;
 }
 
-Hb1State ReportHarmonicBalance::state_from_limit_cycle(const LimitCycle& cycle, double speed_m_s) const {
+Hb1State hb1_state_of_cycle(const LimitCycle& cycle) {
   // x = c cos(psi) + s sin(psi) = A sin(psi + delta), delta = atan2(c, s). With the origin moved
   // to psi' = psi + delta2, q2 = A2 sin(psi') and q1 = A1 sin(psi' + delta1 - delta2).
   const double d1 = std::atan2(cycle.q1.cosine, cycle.q1.sine);
@@ -582,6 +582,11 @@ Hb1State ReportHarmonicBalance::state_from_limit_cycle(const LimitCycle& cycle, 
   x.q2s = cycle.q2.first_harmonic;
   x.q2c = 0.0;
   x.reduced_frequency = cycle.reduced_frequency;
+  return x;
+}
+
+Hb1State ReportHarmonicBalance::state_from_limit_cycle(const LimitCycle& cycle, double speed_m_s) const {
+  Hb1State x = hb1_state_of_cycle(cycle);
   x.torsional_reduced_frequency = omega_a_ * semi_chord_ / speed_m_s;
   return x;
 }

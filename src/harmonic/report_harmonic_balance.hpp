@@ -64,6 +64,11 @@ struct Hb1State {
   double torsional_reduced_frequency = 0;   ///< ka = omega_a b / U
 };
 
+/// The HB-1 unknowns of a settled time-domain cycle: its means and first harmonics, the time
+/// origin shifted so that q2c = 0 (torsional_reduced_frequency left 0: it needs the speed).
+/// The start of HB-1 (ReportHarmonicBalance::state_from_limit_cycle) and of HB-N.
+Hb1State hb1_state_of_cycle(const LimitCycle& cycle);
+
 /// Where a harmonic-balance solution (HB-1 or HB-N) lies outside the model's validity: flags,
 /// not failures (the solution solves its equations). Beyond the static divergence speed the
 /// cycle oscillates about no static equilibrium (the structure's stiffness is exhausted); a mean

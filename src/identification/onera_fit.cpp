@@ -167,6 +167,14 @@ struct StallCycle {
 StallCycle periodic_stall_cycle(const AerodynamicsDefinition& aero, const PrescribedMotion& motion,
                                 const std::vector<double>& times, const LoopEvaluationOptions& options) {
   StallCycle out;
+  // Adds a pass's evaluations; false (with the termination and message set) if it failed.
+  auto account_for = [&out](const CycleRun& run, const char* what) {
+    out.rhs_evaluations += run.rhs_evaluations;
+    if (run.ok) return true;
+    out.termination = LoopEvaluationTermination::kIntegrationFailed;
+    out.message = fmt::format("{} could not be integrated: {}", what, run.message);
+    return false;
+  };
   const double period = kTwoPi / motion.reduced_frequency;
   const std::size_t n = times.size();
 
@@ -189,12 +197,7 @@ StallCycle periodic_stall_cycle(const AerodynamicsDefinition& aero, const Prescr
         }
       },
       options);
-  out.rhs_evaluations += run1.rhs_evaluations;
-  if (!run1.ok) {
-    out.termination = LoopEvaluationTermination::kIntegrationFailed;
-    out.message = "the stall oscillator's cycle could not be integrated: " + run1.message;
-    return out;
-  }
+  if (!account_for(run1, "the stall oscillator's cycle")) return out;
   std::vector<Eigen::Matrix2d> resolvent(loads);  // (I - Phi(T))^-1
   std::vector<Eigen::Vector2d> start(loads);
   out.c.assign(loads, std::vector<double>(n));
@@ -240,12 +243,7 @@ StallCycle periodic_stall_cycle(const AerodynamicsDefinition& aero, const Prescr
         }
       },
       options);
-  out.rhs_evaluations += run2.rhs_evaluations;
-  if (!run2.ok) {
-    out.termination = LoopEvaluationTermination::kIntegrationFailed;
-    out.message = "the sensitivities of the stall oscillator could not be integrated: " + run2.message;
-    return out;
-  }
+  if (!account_for(run2, "the sensitivities of the stall oscillator")) return out;
   for (std::size_t l = 0; l < loads; ++l) {
     for (int j = 0; j < kCoefficients; ++j) {
       const std::size_t c = block * l + 2 + 2 * static_cast<std::size_t>(j);

@@ -23,6 +23,11 @@ bool StripRunOptions::IsValid(std::string* why) const {
                                      start_state_speed_m_s));
     }
   }
+  for (double t : snapshot_times_s) {
+    if (!(t >= 0.0) || !std::isfinite(t)) {
+      return refuse(why, fmt::format("StripRunOptions::snapshot_times_s holds {} s: every time must be finite and >= 0", t));
+    }
+  }
   return true;
 }
 
@@ -133,6 +138,34 @@ StripRun simulate_strip(const ModelDefinition& definition, const StripStructure&
     for (double& a : alpha) a *= kDegPerRad;
   }
   run.span_m = structure.span_m;
+  if (rows > 0 && run.summary.history_states.size() == rows * size) {
+    auto snapshot_of_row = [&](std::size_t r) {
+      StripSnapshot snap;
+      snap.t_s = run.summary.history[r].t_s;
+      const double tau = run.summary.history[r].tau;
+      const std::span<const double> y(run.summary.history_states.data() + r * size, size);
+      system.set_regions_from_state(tau, y);
+      snap.stations.resize(static_cast<std::size_t>(run.stations));
+      system.station_outputs(tau, y, snap.stations);
+      run.snapshots.push_back(std::move(snap));
+    };
+    const double t_last = run.summary.history.back().t_s;
+    for (double t : run_options.snapshot_times_s) {
+      if (t > t_last) continue;
+      // The rows are ascending in time: the nearest is the first at or after t, or the one before.
+      const auto after = std::lower_bound(run.summary.history.begin(), run.summary.history.end(), t,
+                                          [](const HistoryRow& h, double time) { return h.t_s < time; });
+      std::size_t r = static_cast<std::size_t>(after - run.summary.history.begin());
+      if (r > 0 && (r == rows || t - run.summary.history[r - 1].t_s <= run.summary.history[r].t_s - t)) --r;
+      snapshot_of_row(r);
+    }
+    if (run_options.snapshot_settled_cycle && run.summary.outcome == Outcome::kLimitCycle) {
+      const double from = t_last - run.summary.cycle.period_s;
+      for (std::size_t r = 0; r < rows; ++r) {
+        if (run.summary.history[r].t_s >= from) snapshot_of_row(r);  // the rows strip amplitudes use
+      }
+    }
+  }
   if (!run.summary.final_state.empty()) {
     const double tau_end = run.summary.end_time_s / s_per_tau;
     system.set_regions_from_state(tau_end, run.summary.final_state);

@@ -53,8 +53,17 @@ struct StripRunOptions {
   /// this speed stays the reference for "decayed".
   std::vector<double> start_state;
   double start_state_speed_m_s = 0.0;  ///< m/s, > 0 when start_state is given
+  /// Span-wise snapshots (StripRun::snapshots) at these times (s, each finite and >= 0; any
+  /// order): every station's outputs at the history row nearest each time (rows are
+  /// SimulationOptions::output_interval_s apart; the snapshot carries the row's time). A time
+  /// past the end of the run (a run that stopped early) gives no snapshot.
+  std::vector<double> snapshot_times_s;
+  /// With a settled limit cycle: a snapshot at every history row of its last period, after
+  /// those of snapshot_times_s (none for another outcome).
+  bool snapshot_settled_cycle = false;
 
-  /// floquet.IsValid; start_state finite and start_state_speed_m_s > 0 if it is given.
+  /// floquet.IsValid; start_state finite and start_state_speed_m_s > 0 if it is given;
+  /// snapshot_times_s finite and >= 0.
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
 
@@ -68,6 +77,12 @@ enum class StripRunStatus {
 };
 /// "ran", "impulse_disturbance", "second_mode_disturbance", "inadmissible_aero", "invalid_options".
 const char* to_string(StripRunStatus status);
+
+/// Every station's kinematics and loads at one time of a run.
+struct StripSnapshot {
+  double t_s = 0.0;  ///< the history row's time (s)
+  std::vector<StripStationOutputs> stations;  ///< root to tip
+};
 
 /// One strip-theory run and what its outputs need.
 struct StripRun {
@@ -85,6 +100,9 @@ struct StripRun {
   std::vector<double> station_alpha_deg;
   /// Every station's kinematics and loads at the end of the run (empty if it never started).
   std::vector<StripStationOutputs> final_stations;
+  /// StripRunOptions::snapshot_times_s (in their order, those within the run), then the settled
+  /// cycle's rows (StripRunOptions::snapshot_settled_cycle).
+  std::vector<StripSnapshot> snapshots;
   double span_m = 0.0;
   /// The settled limit cycle's Floquet analysis (StripRunOptions::stability and a limit cycle).
   std::optional<FloquetResult> stability;
