@@ -298,40 +298,6 @@ struct LinearArguments {
   CLI::Option* speed_range_option = nullptr;
 };
 
-/// The flutter-search samples: the eigenvalue scan is cheap; each p-k sample iterates both
-/// branches, so it gets half as many.
-constexpr int kEigenvalueSamples = 400;
-constexpr int kPkSamples = 200;
-
-LinearAnalysis analyse_linear(const ModelDefinition& m, const Interval& range) {
-  LinearAnalysis a;
-  a.eigenvalue = FlutterPoint::from(find_flutter_speed(m, range.low, range.high, {.samples = kEigenvalueSamples}));
-  a.pk = FlutterPoint::from(pk_flutter(m, range.low, range.high, {.samples = kPkSamples, .relative_tolerance = 1e-10}));
-  a.divergence_speed_m_s = divergence_speed(m);
-  a.stall_onset = stall_onset_speed(m, range.high);
-  a.semi_chord_m = m.semi_chord_m();
-  a.torsion_frequency_rad_s = m.torsion_frequency_rad_s();
-  return a;
-}
-
-/// Strip theory (n modes, N stations): the same searches on the case's StripStructure; the stall
-/// onset where the largest static angle over the stations reaches the stall angle.
-LinearAnalysis analyse_linear_strip(const Case& c, const Interval& range) {
-  const ModelDefinition& m = c.model;
-  LinearAnalysis a;
-  a.eigenvalue = FlutterPoint::from(find_flutter_speed(*c.strip, m.aero, range.low, range.high,
-                                                       {.samples = kEigenvalueSamples}));
-  a.pk = FlutterPoint::from(
-      pk_flutter(*c.strip, m.aero, range.low, range.high, {.samples = kPkSamples, .relative_tolerance = 1e-10}));
-  a.divergence_speed_m_s = divergence_speed(*c.strip, m.aero);
-  a.stall_onset = strip_stall_onset_speed(*c.strip, m.aero, m.root_angle_rad, range.high);
-  a.semi_chord_m = m.semi_chord_m();
-  a.torsion_frequency_rad_s = m.torsion_frequency_rad_s();
-  a.strip_modes = c.strip->mode_count();
-  a.strip_stations = c.strip->station_count();
-  return a;
-}
-
 std::string flutter_text(const FlutterPoint& f, const LinearAnalysis& a) {
   if (!f.found) return "none (" + f.message + ")";
   return fmt::format("{:.6g} m/s, U/(b omega_a) = {:.6g}, {:.6g} Hz, k = {:.6g}", f.speed_m_s,
@@ -361,14 +327,16 @@ int run_linear(const LinearArguments& a) {
   const Case c = a.input.load();
   // The default range is the one the HB's linear starting point searches, so `linear` and a
   // vanishing-amplitude `hb` name the same flutter point.
-  const double ub = c.model.semi_chord_m() * c.model.torsion_frequency_rad_s();
-  // Strip theory starts at 0.1 b omega_alpha: there the higher modes' reduced frequencies reach
-  // about 100 at the lowest speed, beyond which their p-k iteration may not converge (Goland
-  // 3 + 3 at 0.02 b omega_alpha).
-  if (!range) range = Interval{(c.strip ? 0.1 : 0.02) * ub, 40.0 * ub};
+  LinearAnalysisOptions options = default_linear_analysis_options(c.model, c.strip != nullptr);
+  if (range) {
+    options.speed_low_m_s = range->low;
+    options.speed_high_m_s = range->high;
+  } else {
+    range = Interval{options.speed_low_m_s, options.speed_high_m_s};
+  }
   check_speeds(c, fmt::format("--speed-range {}:{}", range->low, range->high), {range->low, range->high});
 
-  const LinearAnalysis analysis = c.strip ? analyse_linear_strip(c, *range) : analyse_linear(c.model, *range);
+  const LinearAnalysis analysis = c.strip ? analyse_linear(c.model, *c.strip, options) : analyse_linear(c.model, options);
   if (a.json) {
     print_json(linear_stability_json(analysis));
   } else {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "studies/crosscheck.hpp"
+#include "studies/linear_analysis.hpp"
 #include "stability/floquet.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
 #include "simulation/time_simulation.hpp"
@@ -47,41 +48,6 @@ nlohmann::ordered_json static_equilibrium_json(const StaticEquilibrium& equilibr
 /// iterations, residual_norm) is always given; the solution (speed, frequencies, harmonics,
 /// angle of attack) is null unless it converged.
 nlohmann::ordered_json harmonic_balance_json(const Hb1Result& result);
-
-/// A flutter point found by a search over a speed range (or why there is none).
-struct FlutterPoint {
-  bool found = false;
-  double speed_m_s = 0.0;
-  double frequency_hz = 0.0;
-  std::string message;  ///< one sentence: the point, or why there is none
-
-  /// From a FlutterSearch or a PkFlutter, which name these fields alike.
-  template <class Search>
-  static FlutterPoint from(const Search& s) {
-    return {s.found(), s.speed_m_s, s.frequency_hz, s.message};
-  }
-};
-
-/// The linear (unstalled) stability of a case, as the `linear` command computes it.
-struct LinearAnalysis {
-  FlutterPoint eigenvalue;  ///< from the eigenvalues of the state matrix (the model's lag)
-  FlutterPoint pk;          ///< from the p-k method with Theodorsen's C(k)
-  double divergence_speed_m_s = 0.0;  ///< infinite if there is none
-  StallOnset stall_onset;
-  double semi_chord_m = 1.0;
-  double torsion_frequency_rad_s = 1.0;
-  /// Strip theory: its modes and stations (0: the two-mode model, whose output has neither).
-  int strip_modes = 0, strip_stations = 0;
-
-  /// U / (b omega_alpha).
-  [[nodiscard]] double nondimensional_speed(double speed_m_s) const {
-    return speed_m_s / (semi_chord_m * torsion_frequency_rad_s);
-  }
-  /// k = omega b / U.
-  [[nodiscard]] double reduced_frequency(double speed_m_s, double frequency_hz) const {
-    return 2.0 * std::numbers::pi * frequency_hz * semi_chord_m / speed_m_s;
-  }
-};
 
 /// flutter_found, flutter_speed_m_s, flutter_speed_nondimensional, flutter_frequency_hz,
 /// flutter_reduced_frequency, flutter_message, divergence_speed_m_s, stall_onset_speed_m_s and

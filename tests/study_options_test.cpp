@@ -13,6 +13,7 @@
 #include "studies/bifurcation_study.hpp"
 #include "studies/crosscheck.hpp"
 #include "studies/lco_branch.hpp"
+#include "studies/linear_analysis.hpp"
 #include "studies/speed_sweep.hpp"
 #include "studies/strip_simulation.hpp"
 #include "test_cases.hpp"
@@ -59,6 +60,28 @@ TEST(StripRunOptions, ANonFiniteStartStateItsSpeedAndANegativeSnapshotTimeAreRef
   o.floquet.stability_tolerance = -1.0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THAT(why, HasSubstr("FloquetOptions::stability_tolerance"));
+}
+
+TEST(LinearAnalysisOptions, AnEmptyRangeAndTooFewSamplesAreRefusedByNameAndTheAnalysisSaysSo) {
+  const ModelDefinition wing = testing::stall_flutter_wing();
+  std::string why;
+  LinearAnalysisOptions o = default_linear_analysis_options(wing, false);
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.speed_high_m_s = o.speed_low_m_s;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("LinearAnalysisOptions::speed_low_m_s"));
+  const LinearAnalysis a = analyse_linear(wing, o);
+  EXPECT_FALSE(a.eigenvalue.found);
+  EXPECT_FALSE(a.stall_onset.found());
+  EXPECT_THAT(a.pk.message, HasSubstr("0 < low < high"));
+  o = default_linear_analysis_options(wing, false);
+  o.pk_samples = 1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("LinearAnalysisOptions::pk_samples = 1"));
+  o.pk_samples = 200;
+  o.eigenvalue_samples = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("LinearAnalysisOptions::eigenvalue_samples = 0"));
 }
 
 TEST(SweepOptions, TheSweepReturnsTheRefusalAndRunsNothing) {
