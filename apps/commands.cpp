@@ -23,6 +23,7 @@
 #include "simulation/time_simulation.hpp"
 #include "json_output.hpp"
 #include "modes_command.hpp"
+#include "study_command.hpp"
 #include "output_files.hpp"
 #include "plots.hpp"
 #include "strip_simulate.hpp"
@@ -220,7 +221,8 @@ int run_command_line(int argc, char** argv) {
 
   const std::vector<Command> commands = {add_simulate(app), add_hb(app), add_linear(app),
                                          add_static(app), add_crosscheck(app), add_sweep(app),
-                                         add_loop(app), add_fourier(app), add_fit(app), add_modes(app)};
+                                         add_loop(app), add_fourier(app), add_fit(app), add_modes(app),
+                                         add_study(app)};
 
   if (const std::string unknown = unknown_subcommand(app, argc, argv); !unknown.empty()) {
     std::cerr << "error: " << unknown << "\nRun with --help for more information.\n";

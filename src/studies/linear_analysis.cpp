@@ -32,6 +32,8 @@ LinearAnalysisOptions default_linear_analysis_options(const ModelDefinition& def
 
 namespace {
 
+constexpr const char* kPkNotAsked = "p-k was not asked for (LinearAnalysisOptions::pk = false)";
+
 // Every part not found, with the refusal as its message.
 LinearAnalysis refused(const std::string& why) {
   LinearAnalysis a;
@@ -48,8 +50,12 @@ LinearAnalysis analyse_linear(const ModelDefinition& m, const LinearAnalysisOpti
   LinearAnalysis a;
   a.eigenvalue =
       FlutterPoint::from(find_flutter_speed(m, o.speed_low_m_s, o.speed_high_m_s, {.samples = o.eigenvalue_samples}));
-  a.pk = FlutterPoint::from(
-      pk_flutter(m, o.speed_low_m_s, o.speed_high_m_s, {.samples = o.pk_samples, .relative_tolerance = 1e-10}));
+  if (o.pk) {
+    a.pk = FlutterPoint::from(
+        pk_flutter(m, o.speed_low_m_s, o.speed_high_m_s, {.samples = o.pk_samples, .relative_tolerance = 1e-10}));
+  } else {
+    a.pk.message = kPkNotAsked;
+  }
   a.divergence_speed_m_s = divergence_speed(m);
   a.stall_onset = stall_onset_speed(m, o.speed_high_m_s);
   a.semi_chord_m = m.semi_chord_m();
@@ -62,8 +68,12 @@ LinearAnalysis analyse_linear(const ModelDefinition& m, const StripStructure& st
   LinearAnalysis a;
   a.eigenvalue = FlutterPoint::from(
       find_flutter_speed(structure, m.aero, o.speed_low_m_s, o.speed_high_m_s, {.samples = o.eigenvalue_samples}));
-  a.pk = FlutterPoint::from(pk_flutter(structure, m.aero, o.speed_low_m_s, o.speed_high_m_s,
-                                       {.samples = o.pk_samples, .relative_tolerance = 1e-10}));
+  if (o.pk) {
+    a.pk = FlutterPoint::from(pk_flutter(structure, m.aero, o.speed_low_m_s, o.speed_high_m_s,
+                                         {.samples = o.pk_samples, .relative_tolerance = 1e-10}));
+  } else {
+    a.pk.message = kPkNotAsked;
+  }
   a.divergence_speed_m_s = divergence_speed(structure, m.aero);
   a.stall_onset = strip_stall_onset_speed(structure, m.aero, m.root_angle_rad, o.speed_high_m_s);
   a.semi_chord_m = m.semi_chord_m();

@@ -59,6 +59,9 @@ struct LinearAnalysisOptions {
   /// gets half as many by default.
   int eigenvalue_samples = 400;
   int pk_samples = 200;
+  /// The p-k search too (the costliest part); without it LinearAnalysis::pk is not found,
+  /// its message saying so.
+  bool pk = true;
 
   /// 0 < low < high, both finite; samples >= 2. *why names the field.
   [[nodiscard]] bool IsValid(std::string* why) const;

@@ -1,13 +1,8 @@
 #include "studies/speed_sweep.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <utility>
 
 #include <fmt/format.h>
@@ -15,6 +10,7 @@
 #include "model/aeroelastic_system.hpp"
 #include "model/static_equilibrium.hpp"
 #include "numerics/option_checks.hpp"
+#include "numerics/parallel_indices.hpp"
 #include "studies/strip_simulation.hpp"
 
 namespace stallflutter {
@@ -25,12 +21,6 @@ namespace {
 bool usable_end_state(const SimulationSummary& s) {
   return !s.final_state.empty() && (s.outcome == Outcome::kDecayed || s.outcome == Outcome::kLimitCycle ||
                                     s.outcome == Outcome::kUnsettled);
-}
-
-int worker_count(const SweepOptions& sweep, std::size_t runs) {
-  int threads = sweep.threads;
-  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(runs, 1)));
 }
 
 }  // namespace
@@ -109,7 +99,7 @@ SpeedSweepResult run_speed_sweep(const std::vector<double>& speeds, const SweepO
   std::vector<SweepPoint>& points = result.points;
   points.resize(total);
 
-  if (sweep.continue_from_previous || worker_count(sweep, total) == 1) {
+  if (sweep.continue_from_previous || worker_count(sweep.threads, total) == 1) {
     for (std::size_t i = 0; i < total; ++i) {
       SweepPoint& p = points[i];
       p.speed_m_s = speeds[i];
@@ -121,55 +111,17 @@ SpeedSweepResult run_speed_sweep(const std::vector<double>& speeds, const SweepO
 
   // A pool of workers taking the next speed until none is left; each writes only its own
   // points, so the order and the results do not depend on the scheduling.
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> abort{false};
-  std::mutex mutex;
-  std::condition_variable finished;
   std::size_t done = 0;
-  std::exception_ptr failure;
-  {
-    std::vector<std::jthread> workers;
-    const int n_workers = worker_count(sweep, total);
-    workers.reserve(static_cast<std::size_t>(n_workers));
-    for (int w = 0; w < n_workers; ++w) {
-      workers.emplace_back([&] {
-        while (!abort.load()) {
-          const std::size_t i = next.fetch_add(1);
-          if (i >= total) return;
-          try {
-            points[i].speed_m_s = speeds[i];
-            run(points[i], nullptr);
-          } catch (...) {
-            const std::lock_guard lock(mutex);
-            if (!failure) failure = std::current_exception();
-            abort = true;
-            finished.notify_all();
-            return;
-          }
-          const std::lock_guard lock(mutex);
-          ++done;
-          finished.notify_all();
-        }
+  for_each_index_in_parallel(
+      total, worker_count(sweep.threads, total),
+      [&](std::size_t i) {
+        points[i].speed_m_s = speeds[i];
+        run(points[i], nullptr);
+      },
+      [&](std::size_t) {
+        ++done;
+        if (sweep.progress) sweep.progress(done, total, elapsed());
       });
-    }
-    try {
-      std::unique_lock lock(mutex);
-      for (std::size_t reported = 0; reported < total && !failure;) {
-        finished.wait(lock, [&] { return done > reported || failure; });
-        if (failure) break;
-        reported = done;
-        if (sweep.progress) {
-          lock.unlock();
-          sweep.progress(reported, total, elapsed());
-          lock.lock();
-        }
-      }
-    } catch (...) {
-      abort = true;  // the runs under way finish, then the workers are joined
-      throw;
-    }
-  }  // joins the workers
-  if (failure) std::rethrow_exception(failure);
   return result;
 }
 

@@ -1,0 +1,171 @@
+#include "studies/uncertainty_study.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "numerics/option_checks.hpp"
+#include "numerics/parallel_indices.hpp"
+#include "studies/linear_analysis.hpp"
+#include "studies/speed_sweep.hpp"
+
+namespace stallflutter {
+
+std::vector<std::string> study_output_names(const StudyAnalyses& a) {
+  std::vector<std::string> names;
+  if (a.linear) {
+    names = {"flutter_speed_m_s", "flutter_frequency_hz", "divergence_speed_m_s", "stall_onset_speed_m_s"};
+  }
+  for (double u : a.lco_speeds_m_s) {
+    names.push_back(fmt::format("alpha_amplitude_deg_at_{:g}", u));
+    names.push_back(fmt::format("frequency_hz_at_{:g}", u));
+    if (a.stability) names.push_back(fmt::format("stable_at_{:g}", u));
+  }
+  return names;
+}
+
+bool UncertaintyStudyOptions::IsValid(std::string* why) const {
+  if (!sampling.IsValid(why)) return false;
+  if (threads < 0) {
+    return refuse(why, fmt::format("UncertaintyStudyOptions::threads = {} must be >= 0 (0: the hardware's)", threads));
+  }
+  for (double u : analyses.lco_speeds_m_s) {
+    if (!(u > 0.0) || !std::isfinite(u)) {
+      return refuse(why, fmt::format("UncertaintyStudyOptions::analyses.lco_speeds_m_s holds {}: every speed must be "
+                                     "positive and finite",
+                                     u));
+    }
+  }
+  if (!analyses.linear && analyses.lco_speeds_m_s.empty()) {
+    return refuse(why, "UncertaintyStudyOptions::analyses asks for nothing: set linear or give lco_speeds_m_s");
+  }
+  return true;
+}
+
+const char* to_string(StudyTermination termination) {
+  switch (termination) {
+    case StudyTermination::kCompleted: return "completed";
+    case StudyTermination::kStopped: return "stopped";
+    case StudyTermination::kInvalidOptions: return "invalid_options";
+  }
+  return "unknown";
+}
+
+std::string UncertaintyStudyResult::BriefReport() const {
+  return fmt::format("Uncertainty study {}: {} ({} samples run)", to_string(termination), message, samples_run);
+}
+
+StudySample evaluate_study_sample(long i, const SampleDesign& design, const std::vector<Distribution>& inputs,
+                                  const StudyCaseBuilder& build, const StudyAnalyses& analyses) {
+  StudySample s;
+  s.index = i;
+  s.inputs = sample_inputs(design, inputs, i);
+  s.outputs.assign(study_output_names(analyses).size(), NAN);
+  StudyCase c;
+  if (std::string why; !build(s.inputs, &c, &why)) {
+    s.message = why;
+    s.outcomes.assign(analyses.lco_speeds_m_s.size(), "refused");
+    return s;
+  }
+  s.ok = true;
+  std::size_t k = 0;
+  auto finite_or_nan = [](double v) { return std::isfinite(v) ? v : NAN; };
+  if (analyses.linear) {
+    LinearAnalysisOptions options = default_linear_analysis_options(c.model, c.strip != nullptr);
+    options.pk = false;  // not an output: the eigenvalues' flutter point is the model's
+    const LinearAnalysis a = c.strip ? analyse_linear(c.model, *c.strip, options) : analyse_linear(c.model, options);
+    s.outputs[k++] = a.eigenvalue.found ? a.eigenvalue.speed_m_s : NAN;
+    s.outputs[k++] = a.eigenvalue.found ? a.eigenvalue.frequency_hz : NAN;
+    s.outputs[k++] = finite_or_nan(a.divergence_speed_m_s);  // none: NaN, as no flutter point
+    s.outputs[k++] = a.stall_onset.found() ? a.stall_onset.speed_m_s : NAN;
+  }
+  if (!analyses.lco_speeds_m_s.empty()) {
+    SweepOptions sweep;
+    sweep.threads = 1;  // the samples are the parallel loop
+    sweep.stability = analyses.stability;
+    sweep.max_step_s = c.max_step_s;
+    SimulationOptions run = c.simulation;
+    run.record_history = false;
+    const SpeedSweepResult r =
+        c.strip ? sweep_time_domain(c.model, *c.strip, analyses.lco_speeds_m_s, c.disturbance, run, sweep)
+                : sweep_time_domain(c.model, analyses.lco_speeds_m_s, c.disturbance, run, sweep);
+    for (std::size_t u = 0; u < analyses.lco_speeds_m_s.size(); ++u) {
+      const SweepPoint* p = r.usable() && u < r.points.size() ? &r.points[u] : nullptr;
+      const bool cycle = p != nullptr && p->summary.outcome == Outcome::kLimitCycle;
+      s.outcomes.push_back(p != nullptr ? to_string(p->summary.outcome) : "failed");
+      s.outputs[k++] = cycle ? p->summary.cycle.alpha_deg.first_harmonic : NAN;
+      s.outputs[k++] = cycle ? p->summary.cycle.frequency_hz : NAN;
+      if (analyses.stability) {
+        s.outputs[k++] = cycle && p->stability && p->stability->usable() ? (p->stability->stable ? 1.0 : 0.0) : NAN;
+      }
+    }
+  }
+  return s;
+}
+
+UncertaintyStudyResult run_uncertainty_study(const UncertaintyStudyOptions& options,
+                                             const std::vector<Distribution>& inputs, const StudyCaseBuilder& build,
+                                             const std::function<bool(long)>& skip,
+                                             const std::function<void(const StudySample&)>& emit) {
+  UncertaintyStudyResult result;
+  if (!options.IsValid(&result.message)) return result;
+  for (std::size_t j = 0; j < inputs.size(); ++j) {
+    if (std::string why; !inputs[j].IsValid(&why)) {
+      result.message = fmt::format("input {}: {}", j + 1, why);
+      return result;
+    }
+  }
+  const SampleDesign design(static_cast<int>(inputs.size()), options.sampling);
+  if (!design.usable()) {
+    result.message = design.message();
+    return result;
+  }
+  std::vector<long> todo;
+  for (long i = 0; i < design.size(); ++i) {
+    if (!skip || !skip(i)) todo.push_back(i);
+  }
+  // Completed samples wait here until every earlier one has been handed back.
+  std::mutex mutex;
+  std::map<std::size_t, StudySample> waiting;
+  std::size_t next_to_emit = 0;
+  bool stopped = false;
+  for_each_index_in_parallel(
+      todo.size(), worker_count(options.threads, todo.size()),
+      [&](std::size_t k) {
+        StudySample s = evaluate_study_sample(todo[k], design, inputs, build, options.analyses);
+        const std::lock_guard lock(mutex);
+        waiting.emplace(k, std::move(s));
+      },
+      [&](std::size_t) {
+        while (true) {
+          std::unique_lock lock(mutex);
+          const auto it = waiting.find(next_to_emit);
+          if (it == waiting.end()) return;
+          StudySample s = std::move(it->second);
+          waiting.erase(it);
+          lock.unlock();
+          emit(s);
+          ++next_to_emit;
+          ++result.samples_run;
+        }
+      },
+      [&] {
+        stopped = stopped || (options.stop && options.stop());
+        return stopped;
+      });
+  if (stopped) {
+    // The samples that finished after an unfinished earlier one are not handed back: the file
+    // stays a prefix of the study (in index order), which --resume completes.
+    result.termination = StudyTermination::kStopped;
+    result.message = fmt::format("stopped after {} of {} samples", result.samples_run, todo.size());
+    return result;
+  }
+  result.termination = StudyTermination::kCompleted;
+  result.message = fmt::format("{} samples run ({} skipped)", result.samples_run,
+                               static_cast<long>(design.size()) - static_cast<long>(todo.size()));
+  return result;
+}
+
+}  // namespace stallflutter

@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// An uncertainty study (issue 14): the base case with some inputs drawn from distributions
+/// (studies/sampling.hpp), the same analyses on every sample, the outputs per sample. No I/O:
+/// the caller builds each sample's case (the case reader applies the inputs as `--set` does)
+/// and writes each sample as it is handed back.
+///
+/// Samples are handed back in index order whatever the threads, so that a study's output is
+/// the same, byte for byte, however it runs. A sample whose case is refused (an inadmissible
+/// draw) or whose analysis fails is a sample with its reason, not a missing row.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/model_definition.hpp"
+#include "model/strip_structure.hpp"
+#include "simulation/time_simulation.hpp"
+#include "studies/sampling.hpp"
+
+namespace stallflutter {
+
+/// What one sample runs on: a case as the case reader gives it.
+struct StudyCase {
+  ModelDefinition model;
+  std::shared_ptr<const StripStructure> strip;  ///< strip theory: its structure; null otherwise
+  Disturbance disturbance;
+  SimulationOptions simulation;  ///< the case's run options (cvode.max_step from max_step_s)
+  double max_step_s = 0.0;       ///< simulation.max_step_s of the case (0: no bound)
+};
+
+/// Builds sample inputs' case: the base case with input j set to inputs[j]. False (with *why,
+/// one sentence naming the key and the value) when the case is refused.
+using StudyCaseBuilder = std::function<bool(const std::vector<double>& inputs, StudyCase* study_case, std::string* why)>;
+
+/// What every sample computes.
+struct StudyAnalyses {
+  /// The linear analysis (studies/linear_analysis.hpp, the `linear` command's): the flutter
+  /// speed and frequency from the eigenvalues, the divergence speed, the static stall onset.
+  bool linear = true;
+  /// A time-domain run at each speed (m/s, > 0) from the disturbed equilibrium, as `sweep`'s:
+  /// its outcome, and for a limit cycle its alpha amplitude (first harmonic, deg, at the
+  /// reference or monitor station) and frequency (Hz).
+  std::vector<double> lco_speeds_m_s;
+  /// The Floquet stability of each limit cycle (1 stable, 0 not).
+  bool stability = false;
+};
+
+/// The output columns of the analyses, in the order of StudySample::outputs: flutter_speed_m_s,
+/// flutter_frequency_hz, divergence_speed_m_s, stall_onset_speed_m_s (linear), then per speed U
+/// alpha_amplitude_deg_at_U, frequency_hz_at_U (and stable_at_U), U as "{:g}".
+std::vector<std::string> study_output_names(const StudyAnalyses& analyses);
+
+struct UncertaintyStudyOptions {
+  SamplingOptions sampling;
+  StudyAnalyses analyses;
+  /// Workers (samples run in parallel, each on one thread); 0: the hardware's.
+  int threads = 0;
+  /// Called on the calling thread after each sample; true stops the study (the samples under
+  /// way finish and are handed back): a signal handler's flag.
+  std::function<bool()> stop;
+
+  /// sampling.IsValid, threads >= 0, the speeds positive and finite, some output asked for.
+  [[nodiscard]] bool IsValid(std::string* why) const;
+};
+
+/// One sample and what it gave. A failed output (no flutter in the range, no divergence, no
+/// limit cycle at a speed) is NaN; the sample itself failed only when its case was refused.
+struct StudySample {
+  long index = 0;
+  std::vector<double> inputs;
+  bool ok = false;
+  std::string message;                ///< empty if ok; else why (the case's refusal)
+  std::vector<double> outputs;        ///< study_output_names order
+  std::vector<std::string> outcomes;  ///< per speed: to_string(Outcome) ("refused" if !ok)
+};
+
+/// The sample's analyses on `design`'s point i (sample_inputs) through `build`.
+StudySample evaluate_study_sample(long i, const SampleDesign& design, const std::vector<Distribution>& inputs,
+                                  const StudyCaseBuilder& build, const StudyAnalyses& analyses);
+
+enum class StudyTermination {
+  kCompleted,       ///< every sample not skipped was run and handed back
+  kStopped,         ///< UncertaintyStudyOptions::stop asked to stop
+  kInvalidOptions,  ///< IsValid, a distribution or the design refused: nothing ran
+};
+/// "completed", "stopped", "invalid_options".
+const char* to_string(StudyTermination termination);
+
+struct UncertaintyStudyResult {
+  StudyTermination termination = StudyTermination::kInvalidOptions;
+  std::string message;  ///< one sentence: why it ended
+  long samples_run = 0;
+
+  [[nodiscard]] bool usable() const { return termination == StudyTermination::kCompleted; }
+  [[nodiscard]] std::string BriefReport() const;
+};
+
+/// Runs the samples of the design whose index `skip` does not name (empty: none; a resumed
+/// study's samples already written), handing each to `emit` on the calling thread in index
+/// order. An exception from build, the analyses or emit stops the study and is rethrown.
+UncertaintyStudyResult run_uncertainty_study(const UncertaintyStudyOptions& options,
+                                             const std::vector<Distribution>& inputs, const StudyCaseBuilder& build,
+                                             const std::function<bool(long)>& skip,
+                                             const std::function<void(const StudySample&)>& emit);
+
+}  // namespace stallflutter
