@@ -153,18 +153,27 @@ TEST_F(StripCaseFiles, AModalCaseWithoutItsFileOrWithABadFileIsRefusedWithTheRea
                   {"structure.kind = \"modal\"", "set aero.spanwise = \"strip\""});
 }
 
-TEST_F(StripCaseFiles, AModalFileWhoseChordDiffersFromTheGeometryOrVariesIsRefused) {
+TEST_F(StripCaseFiles, AModalFileWhoseChordVariesIsTheTaperedWingAndANonPositiveChordIsRefused) {
+  // geometry.chord_m is the reference chord; the column gives each station its own: the ratio
+  // rho_s = c(y_s) / geometry.chord_m, the chord linear between the file's stations.
   const std::string head = "[geometry]\nchord_m = 0.2\n[structure]\nkind = \"modal\"\n[aero]\nspanwise = \"strip\"\n"
-                           "[structure.modal]\nfile = \"wing.csv\"\n";
+                           "strip_stations = 4\n[structure.modal]\nfile = \"wing.csv\"\n";
   const std::string modes = "# modes: 1\n# mode 1: frequency_hz = 2, generalised_mass_kg_m2 = 1\n"
                             "y_m,h1_m,theta1_rad,chord_m\n0,0,0,0.2\n1,0.1,0.2,";
   write("wing.csv", modes + "0.2\n");
   EXPECT_EQ(error_of(write("same.toml", head)), "");
   write("wing.csv", modes + "0.3\n");
-  expect_contains(error_of(write("taper.toml", head)),
-                  {"taper.toml", "structure.modal.file \"wing.csv\": the chord_m column is 0.3 m at y = 1 m but "
-                                 "geometry.chord_m = 0.2 m",
-                   "a varying chord is not supported yet"});
+  const std::string taper = write("taper.toml", head);
+  EXPECT_EQ(error_of(taper), "");
+  const Case c = load_case(taper);
+  ASSERT_NE(c.strip, nullptr);
+  for (int s = 0; s < 4; ++s) {
+    // c(y) = 0.2 + 0.1 y on [0, 1]: one rounding of the interpolation and of the division.
+    EXPECT_NEAR(c.strip->chord_ratio[s], (0.2 + 0.1 * c.strip->xi[s]) / 0.2, 1e-15) << "station " << s;
+  }
+  write("wing.csv", modes + "-0.3\n");
+  expect_contains(error_of(write("negative.toml", head)),
+                  {"negative.toml", "structure.modal.file = \"wing.csv\"", "wing.csv:5:", "chord_m = -0.3 must be > 0"});
 }
 
 }  // namespace

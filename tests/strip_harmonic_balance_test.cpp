@@ -29,6 +29,7 @@
 #include "simulation/time_simulation.hpp"
 #include "test_cases.hpp"
 #include "settled_cycle.hpp"
+#include "strip_taper.hpp"
 
 namespace stallflutter {
 namespace {
@@ -65,46 +66,53 @@ TEST(StripHarmonicBalance, AnalyticJacobianEqualsCentralDifferences) {
   // Off any solution, with some stations stalled over part of the cycle: central differences
   // with step 1e-7 (1 + |v_i|), truncation ~1e-14, round-off ~1e-9 relative; a sample crossing
   // a kink within the step would be an isolated outlier (none at this point).
+  // Both the case's wing and the same wing tapered 2:1 (every chord ratio rho_s its own, in the
+  // stall rows' rho_s factors and each station's C(i nu rho_s)).
   const Case c = strip_case(4);
-  HbnOptions options;
-  options.harmonics = 3;
-  const StripHarmonicBalance hb(*c.strip, c.model.aero, c.model.root_angle_rad, 12.0, options);
-  ASSERT_TRUE(hb.valid());
-  StripHbnSolution x;
-  x.harmonics = 3;
-  x.phase_mode = 1;
-  x.omega = 0.12;
-  const double modal[4][7] = {{0.5, 0.1, -0.2, 0.01, 0.02, -0.003, 0.001},
-                              {0.08, 0.0, 0.04, 0.002, -0.004, 0.001, 0.0005},
-                              {0.01, 0.003, 0.002, 0.0, 0.001, 0.0, 0.0},
-                              {0.002, -0.001, 0.004, 0.0005, 0.0, 0.0001, 0.0}};
-  for (const auto& row : modal) x.q.push_back(Eigen::Map<const Eigen::VectorXd>(row, 7));
-  for (int s = 0; s < 4; ++s) {
-    Eigen::VectorXd a(7), b(7);
-    a << -0.1 * s, 0.02, 0.01, -0.005, 0.003, 0.001, 0.0;
-    b << 0.01 * s, -0.002, 0.003, 0.001, 0.0, 0.0, 0.0002;
-    x.cl2.push_back(a);
-    x.cm2.push_back(b);
-  }
-  // The alpha range of the point: some station must cross the stall angle (10 deg).
-  double lo = 1e9, hi = -1e9;
-  for (const FourierCoefficients& a : hb.alpha_coefficients(x)) {
-    lo = std::min(lo, (a[0] - std::hypot(a[1], a[2])) * kDegPerRad);
-    hi = std::max(hi, (a[0] + std::hypot(a[1], a[2])) * kDegPerRad);
-  }
-  ASSERT_LT(lo, 10.0);
-  ASSERT_GT(hi, 10.0);
-  const Eigen::VectorXd v = hb.pack_unknowns(x);
-  const Eigen::MatrixXd jac = hb.jacobian(v, x.phase_mode);
-  ASSERT_EQ(jac.rows(), (4 + 2 * 4) * 7);
-  ASSERT_EQ(jac.cols(), jac.rows());
-  for (Eigen::Index k = 0; k < v.size(); ++k) {
-    const double h = 1e-7 * (1.0 + std::abs(v[k]));
-    Eigen::VectorXd p = v, m = v;
-    p[k] += h;
-    m[k] -= h;
-    const Eigen::VectorXd fd = (hb.residual(p, x.phase_mode) - hb.residual(m, x.phase_mode)) / (2 * h);
-    EXPECT_LT((fd - jac.col(k)).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + jac.col(k).cwiseAbs().maxCoeff())) << "column " << k;
+  const StripStructure tapered = testing::strip_of(
+      testing::modal_wing_with_chord(c.model, testing::linear_taper(c.model, 0.5)), c.model, c.model.semi_chord_m(), 4);
+  for (const StripStructure* structure : {c.strip.get(), &tapered}) {
+    SCOPED_TRACE(structure == &tapered ? "tapered 2:1" : "constant chord");
+    HbnOptions options;
+    options.harmonics = 3;
+    const StripHarmonicBalance hb(*structure, c.model.aero, c.model.root_angle_rad, 12.0, options);
+    ASSERT_TRUE(hb.valid());
+    StripHbnSolution x;
+    x.harmonics = 3;
+    x.phase_mode = 1;
+    x.omega = 0.12;
+    const double modal[4][7] = {{0.5, 0.1, -0.2, 0.01, 0.02, -0.003, 0.001},
+                                {0.08, 0.0, 0.04, 0.002, -0.004, 0.001, 0.0005},
+                                {0.01, 0.003, 0.002, 0.0, 0.001, 0.0, 0.0},
+                                {0.002, -0.001, 0.004, 0.0005, 0.0, 0.0001, 0.0}};
+    for (const auto& row : modal) x.q.push_back(Eigen::Map<const Eigen::VectorXd>(row, 7));
+    for (int s = 0; s < 4; ++s) {
+      Eigen::VectorXd a(7), b(7);
+      a << -0.1 * s, 0.02, 0.01, -0.005, 0.003, 0.001, 0.0;
+      b << 0.01 * s, -0.002, 0.003, 0.001, 0.0, 0.0, 0.0002;
+      x.cl2.push_back(a);
+      x.cm2.push_back(b);
+    }
+    // The alpha range of the point: some station must cross the stall angle (10 deg).
+    double lo = 1e9, hi = -1e9;
+    for (const FourierCoefficients& a : hb.alpha_coefficients(x)) {
+      lo = std::min(lo, (a[0] - std::hypot(a[1], a[2])) * kDegPerRad);
+      hi = std::max(hi, (a[0] + std::hypot(a[1], a[2])) * kDegPerRad);
+    }
+    ASSERT_LT(lo, 10.0);
+    ASSERT_GT(hi, 10.0);
+    const Eigen::VectorXd v = hb.pack_unknowns(x);
+    const Eigen::MatrixXd jac = hb.jacobian(v, x.phase_mode);
+    ASSERT_EQ(jac.rows(), (4 + 2 * 4) * 7);
+    ASSERT_EQ(jac.cols(), jac.rows());
+    for (Eigen::Index k = 0; k < v.size(); ++k) {
+      const double h = 1e-7 * (1.0 + std::abs(v[k]));
+      Eigen::VectorXd p = v, m = v;
+      p[k] += h;
+      m[k] -= h;
+      const Eigen::VectorXd fd = (hb.residual(p, x.phase_mode) - hb.residual(m, x.phase_mode)) / (2 * h);
+      EXPECT_LT((fd - jac.col(k)).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + jac.col(k).cwiseAbs().maxCoeff())) << "column " << k;
+    }
   }
 }
 

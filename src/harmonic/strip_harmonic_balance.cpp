@@ -57,15 +57,18 @@ StripHarmonicBalance::StripHarmonicBalance(const StripStructure& structure, cons
   n_stations_ = structure.station_count();
   // 128 samples per harmonic, as HarmonicBalanceN (the kinks' O(M^-2) aliasing).
   basis_ = FourierBasis(n_, options.samples > 0 ? options.samples : 128 * n_);
-  const Eigen::VectorXd& w = structure.weights;
-  const Eigen::MatrixXd lift_weight = w.asDiagonal() * structure.h_qc;             // N_s x n
-  const Eigen::MatrixXd moment_weight = (2.0 * w).asDiagonal() * structure.theta;  // N_s x n
-  lift_weight_t_ = lift_weight.transpose();
-  moment_weight_t_ = moment_weight.transpose();
-  lift_h_ = lift_weight_t_ * structure.h_qc;
-  lift_theta_ = lift_weight_t_ * structure.theta;
-  moment_h_ = moment_weight_t_ * structure.h_qc;
-  moment_theta_ = moment_weight_t_ * structure.theta;
+  lift_weight_t_ = strip_lift_weights(structure).transpose();      // n x N_s
+  moment_weight_t_ = strip_moment_weights(structure).transpose();  // n x N_s
+  rho_ = structure.chord_ratios();
+  const Eigen::MatrixXd rho_theta = rho_.asDiagonal() * structure.theta, rho_h = rho_.asDiagonal() * structure.h_qc;
+  const Eigen::MatrixXd rho2_theta = rho_.asDiagonal() * rho_theta;
+  for (int x = 0; x < 2; ++x) {
+    const Eigen::MatrixXd& weight_t = x == 0 ? lift_weight_t_ : moment_weight_t_;
+    rate_theta_[x] = weight_t * rho_theta;
+    rate_h_[x] = weight_t * rho_h;
+    acceleration_theta_[x] = weight_t * rho2_theta;
+  }
+  circulation_ = strip_circulation_groups(structure, lift_.a0, moment_.a0);
   speed_terms_ = speed_terms(speed_m_s);
   // The root angle's steady circulatory load, a0 C(0) per radian at every station.
   const double c0 = lag_.steady_value();
@@ -80,28 +83,34 @@ bool StripHarmonicBalance::valid(std::string* why) const {
 
 void StripHarmonicBalance::impedance(double nu, const SpeedTerms& speed, Eigen::MatrixXcd& g,
                                      Eigen::MatrixXcd* dg) const {
-  Complex c = lag_.direct, dc = 0.0;  // C(i nu) and dC(i nu)/dnu
-  for (std::size_t k = 0; k < lag_.pole_count(); ++k) {
-    const Complex den = kI * nu + lag_.poles[k];
-    c += lag_.residues[k] / den;
-    dc += -kI * lag_.residues[k] / (den * den);
-  }
   const Eigen::MatrixXd& m = system_.structure().mass;
   g = (speed.stiffness - nu * nu * m).cast<Complex>() + kI * nu * speed.damping.cast<Complex>();
   if (dg != nullptr) *dg = (-2.0 * nu * m).cast<Complex>() + kI * speed.damping.cast<Complex>();
+  // Noncirculatory loads per phasor, in the station's own time: s1 rho alpha' + s2 rho^2 theta''
+  // + s3 rho theta' (the header's G(nu)).
   for (int x = 0; x < 2; ++x) {
     const OneraLoadCoefficients& k = x == 0 ? lift_ : moment_;
-    const Eigen::MatrixXd& ph = x == 0 ? lift_h_ : moment_h_;
-    const Eigen::MatrixXd& pt = x == 0 ? lift_theta_ : moment_theta_;
-    // Loads per phasor: s1 alpha' + s2 theta'' + s3 theta' + a0 C w (the header's G(nu)).
-    const Complex on_theta = k.s1 * kI * nu - k.s2 * nu * nu + k.s3 * kI * nu + k.a0 * c * (1.0 + kI * nu);
-    const Complex on_h = k.s1 * nu * nu - k.a0 * c * kI * nu;
-    g -= on_theta * pt.cast<Complex>() + on_h * ph.cast<Complex>();
+    const Complex on_rate_theta = (k.s1 + k.s3) * kI * nu;
+    const double on_rate_h = k.s1 * nu * nu, on_acceleration = -k.s2 * nu * nu;
+    g -= on_rate_theta * rate_theta_[x].cast<Complex>() +
+         (on_rate_h * rate_h_[x] + on_acceleration * acceleration_theta_[x]).cast<Complex>();
     if (dg != nullptr) {
-      const Complex d_theta = k.s1 * kI - 2.0 * k.s2 * nu + k.s3 * kI + k.a0 * (dc * (1.0 + kI * nu) + c * kI);
-      const Complex d_h = 2.0 * k.s1 * nu - k.a0 * (dc * kI * nu + c * kI);
-      *dg -= d_theta * pt.cast<Complex>() + d_h * ph.cast<Complex>();
+      *dg -= (k.s1 + k.s3) * kI * rate_theta_[x].cast<Complex>() +
+             (2.0 * k.s1 * nu * rate_h_[x] - 2.0 * k.s2 * nu * acceleration_theta_[x]).cast<Complex>();
     }
+  }
+  // Circulatory loads a0 C(i nu rho) w per chord ratio rho, w = ((1 + i nu rho) Theta - i nu H) Q.
+  for (const StripCirculationGroup& group : circulation_) {
+    const double rho = group.chord_ratio;
+    Complex c = lag_.direct, dc = 0.0;  // C(i nu rho) and its derivative in nu
+    for (std::size_t k = 0; k < lag_.pole_count(); ++k) {
+      const Complex den = kI * nu * rho + lag_.poles[k];
+      c += lag_.residues[k] / den;
+      dc += -kI * rho * lag_.residues[k] / (den * den);
+    }
+    const Eigen::MatrixXcd on_theta = group.on_theta.cast<Complex>(), on_h = group.on_h.cast<Complex>();
+    g -= (c * (1.0 + kI * nu * rho)) * on_theta - (c * kI * nu) * on_h;
+    if (dg != nullptr) *dg -= (dc * (1.0 + kI * nu * rho) + c * kI * rho) * on_theta - (dc * kI * nu + c * kI) * on_h;
   }
 }
 
@@ -161,12 +170,14 @@ void StripHarmonicBalance::evaluate(const Eigen::VectorXd& v, int phase_mode, co
         const int region = dev.region(a);
         const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
         const double d = load == 0 ? dev.lift(a, region) : dev.moment(a, region);
-        residual(j, s) = stall_.r1(d) * omega * c1(j, s) + stall_.r2(d) * (cv(j, s) + d) +
-                         stall_.r3(d) * sl * alpha_rate(j, s);
+        // In the station's own time tau / rho: rho^2 Cz2'' + rho r1 Cz2' + r2 (Cz2 + dCz) + rho r3 dCz'.
+        residual(j, s) = rho_[s] * stall_.r1(d) * omega * c1(j, s) + stall_.r2(d) * (cv(j, s) + d) +
+                         rho_[s] * stall_.r3(d) * sl * alpha_rate(j, s);
       }
     }
     // Cz2'' is linear: exact on the coefficients.
-    const Eigen::MatrixXd projected = basis_.projection * residual + omega * omega * (basis_.d2 * c);
+    const Eigen::MatrixXd projected =
+        basis_.projection * residual + omega * omega * (basis_.d2 * c) * rho_.cwiseProduct(rho_).asDiagonal();
     for (Eigen::Index s = 0; s < ns; ++s) r.segment((nq + 2 * s + load) * w, w) = projected.col(s);
   }
 }
@@ -237,6 +248,7 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian_at(const Eigen::VectorXd& v, int 
   enum Column { kR1, kR2, kAlpha, kRate, kOmega };
   Eigen::MatrixXd pointwise(m, 5);
   for (Eigen::Index s = 0; s < ns; ++s) {
+    const double rho = rho_[s];
     for (int load = 0; load < 2; ++load) {
       const Eigen::Index col = (nq + 2 * s + load) * w;
       const Eigen::VectorXd c = v.segment(col, w);
@@ -246,15 +258,19 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian_at(const Eigen::VectorXd& v, int 
         const int region = dev.region(a);
         const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
         const double d = load == 0 ? dev.lift(a, region) : dev.moment(a, region);
-        const StallSampleDerivatives p = stall_sample_derivatives(sc, d, sl, cv[j], omega, c1[j], alpha_rate(j, s));
-        pointwise(j, kR1) = p.r1;
+        // The station's own time: its rates are rho times the reference ones (evaluate()).
+        const StallSampleDerivatives p =
+            stall_sample_derivatives(sc, d, sl, cv[j], rho * omega, c1[j], rho * alpha_rate(j, s));
+        pointwise(j, kR1) = rho * p.r1;
         pointwise(j, kR2) = p.r2;
         pointwise(j, kAlpha) = p.d_alpha;
-        pointwise(j, kRate) = p.d_rate;
-        pointwise(j, kOmega) = p.r1 * c1[j] + p.d_alpha * alpha_per_omega(j, s) + p.d_rate * rate_per_omega(j, s);
+        pointwise(j, kRate) = rho * p.d_rate;
+        pointwise(j, kOmega) =
+            rho * p.r1 * c1[j] + p.d_alpha * alpha_per_omega(j, s) + rho * p.d_rate * rate_per_omega(j, s);
       }
       const Eigen::MatrixXd means = basis_.products * pointwise;  // one pass over the samples
-      jac.block(col, col, w, w) = omega * omega * d2 + omega * (basis_.multiplication_operator(means.col(kR1)) * d1) +
+      jac.block(col, col, w, w) = (rho * rho * omega * omega) * d2 +
+                                  omega * (basis_.multiplication_operator(means.col(kR1)) * d1) +
                                   basis_.multiplication_operator(means.col(kR2));
       const Eigen::MatrixXd t_alpha = basis_.multiplication_operator(means.col(kAlpha));
       const Eigen::MatrixXd t_rate = basis_.multiplication_operator(means.col(kRate));
@@ -267,7 +283,7 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian_at(const Eigen::VectorXd& v, int 
       // The projection's coefficients are the first 2N + 1 means, doubled but for the mean.
       Eigen::VectorXd column = 2.0 * means.col(kOmega).head(w);
       column[0] *= 0.5;
-      omega_column.segment(col, w) = column + 2.0 * omega * (d2 * c);
+      omega_column.segment(col, w) = column + (2.0 * rho * rho * omega) * (d2 * c);
     }
   }
   jac.col(omega_slot) = omega_column;  // the phase mode's a1 is fixed: its column is omega's
@@ -476,7 +492,8 @@ std::vector<double> StripHarmonicBalance::state_at_phase(const StripHbnSolution&
     y[s.index_q(k)] = value(x.q[k]);
     y[s.index_rate(k)] = rate(x.q[k]);
   }
-  // Lags: z_k' = -p z_k + c w_s answers harmonic n of w_s = alpha_s + Theta_s q' with c / (i n omega + p).
+  // Lags: rho z_k' = -p z_k + c w_s answers harmonic n of w_s = alpha_s + rho Theta_s q' with
+  // c / (i n omega rho + p).
   const StripStructure& st = s.structure();
   for (int station = 0; station < n_stations_; ++station) {
     const auto i = static_cast<std::size_t>(station);
@@ -484,6 +501,7 @@ std::vector<double> StripHarmonicBalance::state_at_phase(const StripHbnSolution&
     y[s.index_cl2(i) + 1] = rate(x.cl2[i]);
     y[s.index_cm2(i)] = value(x.cm2[i]);
     y[s.index_cm2(i) + 1] = rate(x.cm2[i]);
+    const double rho = rho_[station];
     std::vector<Complex> wn(static_cast<std::size_t>(n_ + 1), 0.0);
     wn[0] = root_angle_;
     for (int k = 0; k < n_modes_; ++k) {
@@ -492,13 +510,13 @@ std::vector<double> StripHarmonicBalance::state_at_phase(const StripHbnSolution&
       for (int n = 1; n <= n_; ++n) {
         const Complex qn(x.q[k][2 * n - 1], -x.q[k][2 * n]);
         const Complex iw = kI * (n * x.omega);
-        wn[n] += (th - iw * h + iw * th) * qn;
+        wn[n] += (th - iw * h + iw * rho * th) * qn;
       }
     }
     for (std::size_t pole = 0; pole < lag_.pole_count(); ++pole) {
       const double p = lag_.poles[pole], c = lag_.residues[pole];
       double z = (c / p * wn[0]).real();
-      for (int n = 1; n <= n_; ++n) z += (c / (kI * (n * x.omega) + p) * wn[n]).real();
+      for (int n = 1; n <= n_; ++n) z += (c / (kI * (n * x.omega * rho) + p) * wn[n]).real();
       y[s.index_lag(i, pole)] = z;
     }
   }

@@ -11,14 +11,17 @@
 /// cosine coefficient a_1 of the phase mode p is fixed at 0 and its slot carries omega.
 /// Equations, with the phasor X = a - i b of harmonic n and nu = n omega:
 ///  - structure, harmonic by harmonic, exact (the linear aerodynamics is linear in the motion):
-///        G(nu) Q_n = sum_s w_s [H_s CL2_{s,n} + 2 Theta_s CM2_{s,n}]  (+ the root-angle load at n = 0),
-///        G(nu) = K - nu^2 M + i nu D - sum_{X = L, M} W_X^T [s1X (i nu Theta + nu^2 H) - s2X nu^2 Theta
-///                + s3X i nu Theta + a0X C(i nu) ((1 + i nu) Theta - i nu H)],
-///    W_L = diag(w) H, W_M = 2 diag(w) Theta, C(s) = lam2 + sum_k c_k / (s + p_k) the lag of
-///    the circulatory lift (z_k = c_k w / (i nu + p_k));
+///        G(nu) Q_n = sum_s [W_L,s CL2_{s,n} + W_M,s CM2_{s,n}]  (+ the root-angle load at n = 0),
+///        G(nu) = K - nu^2 M + i nu D - sum_s sum_{X = L, M} W_X,s^T [s1X rho_s (i nu Theta_s + nu^2 H_s)
+///                - s2X rho_s^2 nu^2 Theta_s + s3X rho_s i nu Theta_s
+///                + a0X C(i nu rho_s) ((1 + i nu rho_s) Theta_s - i nu H_s)],
+///    W_L = diag(w rho) H, W_M = 2 diag(w rho^2) Theta, rho_s the chord ratio (station s sees the
+///    reduced frequency rho_s nu), C(s) = lam2 + sum_k c_k / (s + p_k) the lag of the circulatory
+///    lift (z_k = c_k w / (i nu rho_s + p_k));
 ///    StripAeroelasticSystem has no structural nonlinearity (no polynomial spring or freeplay);
 ///  - stall parts, by AFT at every station: at M uniform samples
-///        R_s(psi_j) = Cz2'' + r1 Cz2' + r2 (Cz2 + dCz(alpha_s)) + r3 dCz'(alpha_s) alpha_s',
+///        R_s(psi_j) = rho_s^2 Cz2'' + rho_s r1 Cz2' + r2 (Cz2 + dCz(alpha_s)) + rho_s r3 dCz'(alpha_s) alpha_s'
+///    (the oscillator in the station's own time tau / rho_s, rates per tau),
 ///    alpha_s = theta_R + Theta_s . q - H_s . q', r1, r2, r3 at the instantaneous dCz(alpha_s(psi_j))
 ///    on each sample's branch of the polar (the station's own kinks), projected onto the N harmonics.
 /// The Jacobian is exact: per station, the pointwise derivatives of R_s as multiplication
@@ -164,9 +167,12 @@ class StripHarmonicBalance {
   std::string invalid_why_;
   int n_ = 0, width_ = 0, n_modes_ = 0, n_stations_ = 0;
   FourierBasis basis_;
-  // Constant parts of G(nu): W_X^T H and W_X^T Theta (n x n), X = lift, moment; the stall loads
-  // per unit CL2_s, CM2_s (n x N_s); the root angle's load per radian (n).
-  Eigen::MatrixXd lift_h_, lift_theta_, moment_h_, moment_theta_, lift_weight_t_, moment_weight_t_;
+  // Constant parts of G(nu), X = lift (0), moment (1): the noncirculatory W_X^T diag(rho) Theta,
+  // W_X^T diag(rho) H, W_X^T diag(rho^2) Theta (n x n), the circulatory ones per chord ratio; the
+  // stall loads per unit CL2_s, CM2_s (n x N_s); the chord ratios; the root angle's load per radian (n).
+  Eigen::MatrixXd rate_theta_[2], rate_h_[2], acceleration_theta_[2], lift_weight_t_, moment_weight_t_;
+  std::vector<StripCirculationGroup> circulation_;
+  Eigen::VectorXd rho_;
   SpeedTerms speed_terms_;  // at the construction speed
   Eigen::VectorXd root_load_;
 };

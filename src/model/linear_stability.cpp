@@ -91,10 +91,10 @@ LinearRoot least_damped_oscillatory_root(const StripStructure& structure, const 
 }
 
 double divergence_speed(const StripStructure& structure, const AerodynamicsDefinition& aero) {
-  const Eigen::MatrixXd g = (structure.weights.asDiagonal() * (aero.lift.a0 * structure.h_qc +
-                                                               2.0 * aero.moment.a0 * structure.theta))
-                                .transpose() *
-                            structure.theta;
+  // G = sum_s w_s (a0L rho_s H_s + 2 a0M rho_s^2 Theta_s) Theta_s^T (docs/model.md section 4.1).
+  const Eigen::MatrixXd g =
+      (aero.lift.a0 * strip_lift_weights(structure) + aero.moment.a0 * strip_moment_weights(structure)).transpose() *
+      structure.theta;
   const Eigen::FullPivLU<Eigen::MatrixXd> k(structure.stiffness_omega);
   if (!k.isInvertible()) return std::numeric_limits<double>::quiet_NaN();
   const Eigen::VectorXcd nu = Eigen::EigenSolver<Eigen::MatrixXd>(k.solve(g), false).eigenvalues();

@@ -113,7 +113,7 @@ void check_cantilever_axes(const CantileverWing& w, double semi_chord_m, Rules& 
   }
 }
 
-void check_modal(const ModalStructureDefinition& m, double chord_m, Rules& r) {
+void check_modal(const ModalStructureDefinition& m, Rules& r) {
   if (!r.ok()) return;
   if (m.model == nullptr) {
     r.fail("structure.modal.file", "structure.modal.file: no modal model is loaded (structure.kind = \"modal\" "
@@ -125,17 +125,9 @@ void check_modal(const ModalStructureDefinition& m, double chord_m, Rules& r) {
     return;
   }
   r.in("structure.modal.elastic_axis_a_h", m.elastic_axis_a_h, kClosedSymmetric, "semi-chords");
-  // One chord along the span (strip_structure_from_modal), the geometry's: b scales every group.
-  for (std::size_t i = 0; i < m.model->chord_m.size() && r.ok(); ++i) {
-    const double c = m.model->chord_m[i];
-    if (std::abs(c - chord_m) > 1e-9 * chord_m) {
-      r.fail("structure.modal.file",
-             fmt::format("structure.modal.file {}: the chord_m column is {} m at y = {} m but geometry.chord_m = {} "
-                         "m: strip theory needs one constant chord, equal to geometry.chord_m (a varying chord is not "
-                         "supported yet)",
-                         m.source, c, m.model->y_m[i], chord_m));
-    }
-  }
+  // A chord_m column may vary along the span: geometry.chord_m is the reference chord of tau and of
+  // the nondimensional groups, each station's chord its own (strip_structure_from_modal); the
+  // column's positive, finite values are ModalModel::Validate's.
 }
 
 // Which aerodynamics along the span the structure allows.
@@ -425,7 +417,7 @@ bool ModelDefinition::Validate(std::string* why, std::string* key) const {
     check_cantilever(structure.cantilever, r);
     if (r.ok() && strip_theory()) check_cantilever_axes(structure.cantilever, semi_chord_m(), r);
   } else if (structure.kind == StructureKind::kModal) {
-    check_modal(structure.modal, chord_m, r);
+    check_modal(structure.modal, r);
   } else if (structure.section_si) {
     check_section_si(*structure.section_si, semi_chord_m(), r);
     if (r.ok()) check_section(typical_section(), r);

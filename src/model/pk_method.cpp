@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "model/aeroelastic_system.hpp"
 #include "model/lag_model.hpp"
@@ -30,38 +31,49 @@ Complex circulation_at(double k, const CirculationFunction& circulation) {
   return k >= 0 ? c : std::conj(c);
 }
 
-// The frequency-domain matrices of [p^2 (M - A_a) + p (D - A_nc - C G_D) + K - C A_s] q = 0,
+// The circulatory part of stations of one chord ratio rho: C(rho k) (G_D p + A_s) q.
+template <class Matrix>
+struct PkCirculation {
+  double chord_ratio = 1.0;
+  Matrix damping;    // G_D
+  Matrix stiffness;  // A_s
+};
+
+// The frequency-domain matrices of [p^2 (M - A_a) + p (D - A_nc - sum C G_D) + K - sum C A_s] q = 0,
 // fixed-size for the two-mode model, dynamic for strip theory's n modes.
 template <class Matrix>
 struct PkMatrices {
-  Matrix mass;                 // M - A_a
-  Matrix damping;              // D - A_nc
-  Matrix circulatory_damping;  // G_D
-  Matrix stiffness;            // K
-  Matrix circulatory_stiffness;  // A_s
+  Matrix mass;       // M - A_a
+  Matrix damping;    // D - A_nc
+  Matrix stiffness;  // K
+  std::vector<PkCirculation<Matrix>> circulation;  // one per chord ratio (the two-mode model: one, 1)
 };
 
 PkMatrices<Eigen::Matrix2d> matrices_of(const AeroelasticSystem& s) {
   // A_v holds the lag's direct part times G_D; the rest is noncirculatory.
   const Eigen::Matrix2d a_nc = s.aero_rate_matrix() - s.lag().direct * s.lag_rate_input();
-  return {s.structure().mass - s.apparent_mass(), s.structural_damping() - a_nc, s.lag_rate_input(), s.stiffness(),
-          s.static_aero_stiffness()};
+  return {s.structure().mass - s.apparent_mass(), s.structural_damping() - a_nc, s.stiffness(),
+          {{1.0, s.lag_rate_input(), s.static_aero_stiffness()}}};
 }
 
-// docs/model.md section 4.1 in the frequency domain: with W_L = diag(w) H, W_M = diag(2 w) Theta,
-// A_a = sum_z W_z' (-s1z H + s2z Theta), A_nc = sum_z (s1z + s3z) W_z' Theta,
-// G_D = sum_z a0z W_z' (Theta - H), A_s = sum_z a0z W_z' Theta.
+// docs/model.md section 4.1 in the frequency domain: with W_L = diag(w rho) H,
+// W_M = diag(2 w rho^2) Theta, A_a = sum_z W_z' (-s1z diag(rho) H + s2z diag(rho^2) Theta),
+// A_nc = sum_z (s1z + s3z) W_z' diag(rho) Theta, and per chord ratio rho_g (g = a0L W_L + a0M W_M
+// over its stations) G_D = g' (rho_g Theta - H), A_s = g' Theta, which see C(rho_g k).
 PkMatrices<Eigen::MatrixXd> matrices_of(const StripStructure& st, const AerodynamicsDefinition& aero, double speed_m_s) {
-  const Eigen::MatrixXd w_l = st.weights.asDiagonal() * st.h_qc, w_m = (2.0 * st.weights).asDiagonal() * st.theta;
   const OneraLoadCoefficients& l = aero.lift;
   const OneraLoadCoefficients& m = aero.moment;
-  const Eigen::MatrixXd apparent = w_l.transpose() * (-l.s1 * st.h_qc + l.s2 * st.theta) +
-                                   w_m.transpose() * (-m.s1 * st.h_qc + m.s2 * st.theta);
-  const Eigen::MatrixXd a_nc = ((l.s1 + l.s3) * w_l.transpose() + (m.s1 + m.s3) * w_m.transpose()) * st.theta;
-  const Eigen::MatrixXd circulation = l.a0 * w_l.transpose() + m.a0 * w_m.transpose();
+  const Eigen::MatrixXd rho_theta = st.chord_ratios().asDiagonal() * st.theta;
+  const Eigen::MatrixXd a_nc = ((l.s1 + l.s3) * strip_lift_weights(st).transpose() +
+                                (m.s1 + m.s3) * strip_moment_weights(st).transpose()) *
+                               rho_theta;
   const double b_over_u = st.semi_chord_m / speed_m_s;
-  return {st.mass - apparent, st.damping_omega * b_over_u - a_nc, circulation * (st.theta - st.h_qc),
-          st.stiffness_omega * (b_over_u * b_over_u), circulation * st.theta};
+  PkMatrices<Eigen::MatrixXd> out{st.mass - strip_apparent_mass(st, l, m), st.damping_omega * b_over_u - a_nc,
+                                  st.stiffness_omega * (b_over_u * b_over_u), {}};
+  for (const StripCirculationGroup& g : strip_circulation_groups(st, l.a0, m.a0)) {
+    out.circulation.push_back({g.chord_ratio, g.chord_ratio * g.on_theta - g.on_h, g.on_theta});
+  }
+  return out;
 }
 
 // Roots of the quadratic eigenproblem at fixed k (companion form).
@@ -71,9 +83,14 @@ Eigen::VectorXcd roots_at(const PkMatrices<Matrix>& s, double k, const Circulati
   constexpr int kCompanion = kRows == Eigen::Dynamic ? Eigen::Dynamic : 2 * kRows;
   using ComplexMatrix = Eigen::Matrix<Complex, kRows, kRows>;
   const Eigen::Index n = s.mass.rows();
-  const Complex c = circulation_at(k, circulation);
-  const ComplexMatrix d = s.damping.template cast<Complex>() - c * s.circulatory_damping.template cast<Complex>();
-  const ComplexMatrix kk = s.stiffness.template cast<Complex>() - c * s.circulatory_stiffness.template cast<Complex>();
+  ComplexMatrix d = s.damping.template cast<Complex>();
+  ComplexMatrix kk = s.stiffness.template cast<Complex>();
+  for (const PkCirculation<Matrix>& g : s.circulation) {
+    // Stations of semi-chord rho b see the reduced frequency rho k.
+    const Complex c = circulation_at(g.chord_ratio * k, circulation);
+    d -= c * g.damping.template cast<Complex>();
+    kk -= c * g.stiffness.template cast<Complex>();
+  }
   const ComplexMatrix m_inv = s.mass.inverse().template cast<Complex>();
   Eigen::Matrix<Complex, kCompanion, kCompanion> companion = Eigen::Matrix<Complex, kCompanion, kCompanion>::Zero(2 * n, 2 * n);
   companion.topRightCorner(n, n).setIdentity();

@@ -32,14 +32,12 @@ StripAeroelasticSystem::StripAeroelasticSystem(const StripStructure& structure, 
   const double b_over_u = structure_.semi_chord_m / speed_;
   stiffness_ = structure_.stiffness_omega * (b_over_u * b_over_u);
   damping_ = structure_.damping_omega * b_over_u;
-  const Eigen::VectorXd& w = structure_.weights;
-  lift_weight_ = w.asDiagonal() * structure_.h_qc;
-  moment_weight_ = (2.0 * w).asDiagonal() * structure_.theta;
-  // A_a: the loads per q'' (alpha' carries -H q'', the s2 terms Theta q'').
-  const Eigen::MatrixXd apparent_mass =
-      lift_weight_.transpose() * (-lift_.s1 * structure_.h_qc + lift_.s2 * structure_.theta) +
-      moment_weight_.transpose() * (-moment_.s1 * structure_.h_qc + moment_.s2 * structure_.theta);
-  effective_mass_inverse_ = (structure_.mass - apparent_mass).inverse();
+  lift_weight_ = strip_lift_weights(structure_);
+  moment_weight_ = strip_moment_weights(structure_);
+  effective_mass_inverse_ = (structure_.mass - strip_apparent_mass(structure_, lift_, moment_)).inverse();
+  rho_ = structure_.chord_ratios();
+  inv_rho_ = rho_.cwiseInverse();
+  inv_rho2_ = inv_rho_.cwiseProduct(inv_rho_);
   q_.resize(static_cast<Eigen::Index>(n_));
   v_.resize(static_cast<Eigen::Index>(n_));
   acc_.resize(static_cast<Eigen::Index>(n_));
@@ -86,12 +84,14 @@ void StripAeroelasticSystem::evaluate(double tau, std::span<const double> y) con
   const std::size_t poles = lag_poles();
   for (std::size_t s = 0; s < stations_; ++s) {
     const auto i = static_cast<Eigen::Index>(s);
-    const double w = alpha_[i] + theta_rate_[i];
+    const double r = rho_[i];
+    const double pitch_rate = r * theta_rate_[i];  // d theta / d tau_s, the station's own time
+    const double w = alpha_[i] + pitch_rate;
     double circulation = lag_.direct * w;
     for (std::size_t k = 0; k < poles; ++k) circulation += y[index_lag(s, k)];
-    const double rate_part = alpha_u_rate_ + theta_rate_[i];  // alpha_s' without its -H_s . q''
-    cl_rest_[i] = lift_.s1 * rate_part + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation + y[index_cl2(s)];
-    cm_rest_[i] = moment_.s1 * rate_part + moment_.s3 * theta_rate_[i] + moment_.a0 * circulation + y[index_cm2(s)];
+    const double rate_part = r * (alpha_u_rate_ + theta_rate_[i]);  // d alpha_s / d tau_s without -H_s . q''
+    cl_rest_[i] = lift_.s1 * rate_part + lift_.s3 * pitch_rate + lift_.a0 * circulation + y[index_cl2(s)];
+    cm_rest_[i] = moment_.s1 * rate_part + moment_.s3 * pitch_rate + moment_.a0 * circulation + y[index_cm2(s)];
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     load_[j] = lift_weight_.col(j).dot(cl_rest_) + moment_weight_.col(j).dot(cm_rest_) - stiffness_.row(j).dot(q_) -
@@ -113,20 +113,24 @@ bool StripAeroelasticSystem::rhs(double tau, std::span<const double> y, std::spa
   const std::size_t poles = lag_poles();
   for (std::size_t s = 0; s < stations_; ++s) {
     const auto i = static_cast<Eigen::Index>(s);
-    const double w = alpha_[i] + theta_rate_[i];
+    const double w = alpha_[i] + rho_[i] * theta_rate_[i];
+    const double per_rho = inv_rho_[i], per_rho2 = inv_rho2_[i];
     for (std::size_t k = 0; k < poles; ++k) {
       const std::size_t z = index_lag(s, k);
-      ydot[z] = -lag_.poles[k] * y[z] + lag_.residues[k] * w;
+      ydot[z] = (-lag_.poles[k] * y[z] + lag_.residues[k] * w) * per_rho;
     }
-    // Cz2'' + r1 Cz2' + r2 Cz2 = -r2 dCz - r3 dCz', the r's at the station's instantaneous dCz.
+    // Cz2'' + (r1 / rho) Cz2' + (r2 / rho^2) Cz2 = -(r2 / rho^2) dCz - (r3 / rho) dCz', the r's at
+    // the station's instantaneous dCz (its own time tau / rho written in tau).
     const StaticDeviation::Segment& g = segments_[s];
     const double dcl = g.lift_slope * alpha_[i] + g.lift_at_zero, dcm = g.moment_slope * alpha_[i] + g.moment_at_zero;
     const double dcl_rate = g.lift_slope * alpha_rate_[i], dcm_rate = g.moment_slope * alpha_rate_[i];
     const std::size_t l = index_cl2(s), m = index_cm2(s);
     ydot[l] = y[l + 1];
-    ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] - stall_.r2(dcl) * (y[l] + dcl) - stall_.r3(dcl) * dcl_rate;
+    ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] * per_rho - stall_.r2(dcl) * (y[l] + dcl) * per_rho2 -
+                  stall_.r3(dcl) * dcl_rate * per_rho;
     ydot[m] = y[m + 1];
-    ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] - stall_.r2(dcm) * (y[m] + dcm) - stall_.r3(dcm) * dcm_rate;
+    ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] * per_rho - stall_.r2(dcm) * (y[m] + dcm) * per_rho2 -
+                  stall_.r3(dcm) * dcm_rate * per_rho;
   }
   return all_finite(ydot.first(size_));
 }
@@ -196,18 +200,19 @@ std::vector<double> StripAeroelasticSystem::steady_state(const Eigen::VectorXd& 
 
 StripStationOutputs StripAeroelasticSystem::evaluated_station(std::size_t s, std::span<const double> y) const {
   const auto i = static_cast<Eigen::Index>(s);
-  double circulation = lag_.direct * (alpha_[i] + theta_rate_[i]);
+  // Rates in the station's own time tau / rho_s (docs/model.md section 4.1).
+  const double r = rho_[i], pitch_rate = r * theta_rate_[i], alpha_rate = r * alpha_rate_[i];
+  double circulation = lag_.direct * (alpha_[i] + pitch_rate);
   for (std::size_t k = 0; k < lag_poles(); ++k) circulation += y[index_lag(s, k)];
   StripStationOutputs o;
   o.alpha = alpha_[i];
   o.alpha_rate = alpha_rate_[i];
   o.cl2 = y[index_cl2(s)];
   o.cm2 = y[index_cm2(s)];
-  const double theta_acc = structure_.theta.row(i).dot(acc_);
-  o.cl = lift_.s1 * alpha_rate_[i] + lift_.s2 * theta_acc + lift_.s3 * theta_rate_[i] + lift_.a0 * circulation +
-         o.cl2;
-  o.cm = moment_.s1 * alpha_rate_[i] + moment_.s2 * theta_acc + moment_.s3 * theta_rate_[i] +
-         moment_.a0 * circulation + o.cm2;
+  const double pitch_acc = r * r * structure_.theta.row(i).dot(acc_);
+  o.cl = lift_.s1 * alpha_rate + lift_.s2 * pitch_acc + lift_.s3 * pitch_rate + lift_.a0 * circulation + o.cl2;
+  o.cm = moment_.s1 * alpha_rate + moment_.s2 * pitch_acc + moment_.s3 * pitch_rate + moment_.a0 * circulation +
+         o.cm2;
   o.stalled = deviation_.region(o.alpha) != deviation_.region(0.0);
   return o;
 }
@@ -227,7 +232,8 @@ StationOutputs StripAeroelasticSystem::outputs(double tau, std::span<const doubl
   o.alpha = station.alpha;
   o.alpha_rate = station.alpha_rate;
   o.theta = root_angle_ + theta;
-  o.h_elastic_axis = structure_.h_qc.row(i).dot(q_) - (0.5 + structure_.elastic_axis_a_h[i]) * theta;
+  // The quarter chord is (1/2 + a_h) b_s = (1/2 + a_h) rho_s b ahead of the elastic axis.
+  o.h_elastic_axis = structure_.h_qc.row(i).dot(q_) - (0.5 + structure_.elastic_axis_a_h[i]) * rho_[i] * theta;
   o.cl = station.cl;
   o.cm = station.cm;
   o.cl2 = station.cl2;

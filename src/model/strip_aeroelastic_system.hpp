@@ -4,15 +4,18 @@
 /// section 4.1): strip theory with the stall at every station, as a first-order system in the
 /// nondimensional time tau = U t / b.
 ///
-/// At station s (StripStructure: H_s, Theta_s, weight w_s), with alpha_u = theta_R + alpha_g(tau):
+/// At station s (StripStructure: H_s, Theta_s, weight w_s, chord ratio rho_s = b_s / b), with
+/// alpha_u = theta_R + alpha_g(tau), the ONERA model in the station's own time tau / rho_s:
 ///     alpha_s = alpha_u + Theta_s . q - H_s . q'          (quarter-chord angle of attack)
-///     w_s     = alpha_s + Theta_s . q'                    (three-quarter-chord downwash)
-///     Cz_s    = s1z alpha_s' + s2z Theta_s . q'' + s3z Theta_s . q'
-///               + a0z [lam2 w_s + sum_k z_ks] + Cz2_s,     z_ks' = -p_k z_ks + c_k w_s
-///     Cz2_s'' + r1 Cz2_s' + r2 Cz2_s = -r2 dCz(alpha_s) - r3 dCz'(alpha_s)   (lift and moment)
-///     M q'' + D q' + K q = sum_s w_s [H_s CL_s + 2 Theta_s CM_s].
-/// The accelerations enter the loads through the apparent mass A_a = sum_s w_s sum_z W_zs
-/// (-s1z H_s + s2z Theta_s)^T (W_L = H, W_M = 2 Theta), constant: (M - A_a) is factored once and
+///     w_s     = alpha_s + rho_s Theta_s . q'              (three-quarter-chord downwash)
+///     Cz_s    = s1z rho_s alpha_s' + s2z rho_s^2 Theta_s . q'' + s3z rho_s Theta_s . q'
+///               + a0z [lam2 w_s + sum_k z_ks] + Cz2_s,     rho_s z_ks' = -p_k z_ks + c_k w_s
+///     rho_s^2 Cz2_s'' + rho_s r1 Cz2_s' + r2 Cz2_s = -r2 dCz(alpha_s) - rho_s r3 dCz'(alpha_s)
+///                                                         (lift and moment; dCz' = dCz_alpha alpha_s')
+///     M q'' + D q' + K q = sum_s w_s [rho_s H_s CL_s + 2 rho_s^2 Theta_s CM_s].
+/// The accelerations enter the loads through the apparent mass A_a = sum_s sum_z W_zs
+/// (-s1z rho_s H_s + s2z rho_s^2 Theta_s)^T (W_L = w rho H, W_M = 2 w rho^2 Theta;
+/// strip_apparent_mass), constant: (M - A_a) is factored once and
 /// q'' is exact in every call. Each station holds its own region of the piecewise-linear dCz, so
 /// stall can begin at one station and spread.
 ///
@@ -142,8 +145,9 @@ class StripAeroelasticSystem final : public PiecewiseOdeSystem {
   GustAngle gust_;
 
   Eigen::MatrixXd stiffness_, damping_;          // K(U), D(U)
-  Eigen::MatrixXd lift_weight_, moment_weight_;  // N x n: w_s H_s and 2 w_s Theta_s (rows)
+  Eigen::MatrixXd lift_weight_, moment_weight_;  // N x n: w_s rho_s H_s and 2 w_s rho_s^2 Theta_s (rows)
   Eigen::MatrixXd effective_mass_inverse_;       // (M - A_a)^-1, n x n
+  Eigen::VectorXd rho_, inv_rho_, inv_rho2_;     // N: rho_s, 1 / rho_s, 1 / rho_s^2
 
   // Scratch of evaluate(), sized once.
   mutable Eigen::VectorXd q_, v_, acc_, load_;

@@ -1,5 +1,6 @@
 #include "model/strip_structure.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -40,6 +41,20 @@ bool StripStructure::Validate(std::string* why) const {
     return refuse(why, "StripStructure: a matrix or a station table has a non-finite entry");
   }
   if ((weights.array() <= 0.0).any()) return refuse(why, "StripStructure::weights must all be positive");
+  if (chord_ratio.size() != 0) {
+    if (chord_ratio.size() != stations) {
+      return refuse(why, fmt::format("StripStructure::chord_ratio has {} values for {} stations: it must be empty "
+                                     "(all 1) or have one per station",
+                                     chord_ratio.size(), stations));
+    }
+    for (Eigen::Index i = 0; i < stations; ++i) {
+      if (!(chord_ratio[i] > 0.0 && std::isfinite(chord_ratio[i]))) {
+        return refuse(why, fmt::format("StripStructure::chord_ratio[{}] = {} must be positive and finite (the "
+                                       "station's semi-chord over the reference one)",
+                                       i, chord_ratio[i]));
+      }
+    }
+  }
   if (!(semi_chord_m > 0.0 && std::isfinite(semi_chord_m)) || !(span_m > 0.0 && std::isfinite(span_m))) {
     return refuse(why, fmt::format("StripStructure: semi_chord_m = {} and span_m = {} must be positive and finite",
                                    semi_chord_m, span_m));
@@ -59,7 +74,6 @@ const char* to_string(StripStructureTermination termination) {
   switch (termination) {
     case StripStructureTermination::kBuilt: return "built";
     case StripStructureTermination::kInvalidModel: return "invalid_model";
-    case StripStructureTermination::kVaryingChord: return "varying_chord";
     case StripStructureTermination::kInvalidInput: return "invalid_input";
     case StripStructureTermination::kInvalidOptions: return "invalid_options";
     case StripStructureTermination::kNotStripTheory: return "not_strip_theory";
@@ -81,19 +95,8 @@ StripStructureResult strip_structure_from_modal(const ModalModel& model, double 
   out.termination = StripStructureTermination::kInvalidModel;
   if (!model.Validate(&out.message)) return out;
   out.termination = StripStructureTermination::kInvalidInput;
-  double b = semi_chord_m;
-  if (!model.chord_m.empty()) {
-    b = 0.5 * model.chord_m.front();
-    for (std::size_t i = 1; i < model.chord_m.size(); ++i) {
-      if (std::abs(model.chord_m[i] - model.chord_m.front()) > 1e-12 * model.chord_m.front()) {
-        out.termination = StripStructureTermination::kVaryingChord;
-        out.message = fmt::format("the chord varies along the span (chord_m[0] = {} m, chord_m[{}] = {} m): strip "
-                                  "theory with a varying chord is not supported yet",
-                                  model.chord_m.front(), i, model.chord_m[i]);
-        return out;
-      }
-    }
-  }
+  // The reference semi-chord: the caller's, or (0) the table's first chord / 2.
+  const double b = semi_chord_m == 0.0 && !model.chord_m.empty() ? 0.5 * model.chord_m.front() : semi_chord_m;
   if (!(b > 0.0 && std::isfinite(b)) || !(air_density_kg_m3 > 0.0 && std::isfinite(air_density_kg_m3)) ||
       !(std::abs(elastic_axis_a_h) <= 1.0)) {
     out.message = fmt::format("the semi-chord {} m and the air density {} kg/m^3 must be positive and finite, a_h = {} "
@@ -116,13 +119,16 @@ StripStructureResult strip_structure_from_modal(const ModalModel& model, double 
   s.h_qc.resize(options.stations, n);
   s.theta.resize(options.stations, n);
   s.elastic_axis_a_h.resize(options.stations);
+  s.chord_ratio = Eigen::VectorXd::Ones(options.stations);
   for (int i = 0; i < options.stations; ++i) {
     const double y = y0 + span * s.xi[i];
     const double a_h = model.elastic_axis_a_h.empty() ? elastic_axis_a_h : model.elastic_axis_a_h_at(y);
+    const double b_s = model.chord_m.empty() ? b : 0.5 * model.chord_at(y);
     s.elastic_axis_a_h[i] = a_h;
+    s.chord_ratio[i] = b_s / b;
     for (int k = 0; k < n; ++k) {
       const SpanwiseDeflection d = model.mode(k, y);
-      s.h_qc(i, k) = (d.plunge_m + (0.5 + a_h) * b * d.twist_rad) / b;
+      s.h_qc(i, k) = (d.plunge_m + (0.5 + a_h) * b_s * d.twist_rad) / b;
       s.theta(i, k) = d.twist_rad;
     }
   }
@@ -184,6 +190,48 @@ StripStructureResult strip_structure_of(const ModelDefinition& definition) {
   return strip_structure_from_modal(modal.model, rho, b, definition.structure.cantilever.elastic_axis_a_h, options);
 }
 
+Eigen::VectorXd StripStructure::chord_ratios() const {
+  return chord_ratio.size() == 0 ? Eigen::VectorXd::Ones(xi.size()) : chord_ratio;
+}
+
+Eigen::MatrixXd strip_lift_weights(const StripStructure& structure) {
+  return (structure.weights.array() * structure.chord_ratios().array()).matrix().asDiagonal() * structure.h_qc;
+}
+
+Eigen::MatrixXd strip_moment_weights(const StripStructure& structure) {
+  const Eigen::ArrayXd rho = structure.chord_ratios().array();
+  return (2.0 * structure.weights.array() * rho * rho).matrix().asDiagonal() * structure.theta;
+}
+
+Eigen::MatrixXd strip_apparent_mass(const StripStructure& structure, const OneraLoadCoefficients& lift,
+                                    const OneraLoadCoefficients& moment) {
+  // The loads per q'': s1 rho alpha' carries -s1 rho H q'', s2 rho^2 theta'' carries s2 rho^2 Theta q''.
+  const Eigen::VectorXd rho = structure.chord_ratios();
+  const Eigen::MatrixXd rho_h = rho.asDiagonal() * structure.h_qc;
+  const Eigen::MatrixXd rho2_theta = rho.array().square().matrix().asDiagonal() * structure.theta;
+  return strip_lift_weights(structure).transpose() * (-lift.s1 * rho_h + lift.s2 * rho2_theta) +
+         strip_moment_weights(structure).transpose() * (-moment.s1 * rho_h + moment.s2 * rho2_theta);
+}
+
+std::vector<StripCirculationGroup> strip_circulation_groups(const StripStructure& structure, double lift_slope,
+                                                            double moment_slope) {
+  const Eigen::VectorXd rho = structure.chord_ratios();
+  const Eigen::MatrixXd g = lift_slope * strip_lift_weights(structure) + moment_slope * strip_moment_weights(structure);
+  const Eigen::Index n = structure.mode_count();
+  std::vector<StripCirculationGroup> groups;
+  for (Eigen::Index s = 0; s < rho.size(); ++s) {
+    auto group = std::find_if(groups.begin(), groups.end(),
+                              [&](const StripCirculationGroup& x) { return x.chord_ratio == rho[s]; });
+    if (group == groups.end()) {
+      groups.push_back({rho[s], Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n)});
+      group = groups.end() - 1;
+    }
+    group->on_theta += g.row(s).transpose() * structure.theta.row(s);
+    group->on_h += g.row(s).transpose() * structure.h_qc.row(s);
+  }
+  return groups;
+}
+
 int nearest_strip_station(const StripStructure& structure, double xi) {
   Eigen::Index best = 0;
   (structure.xi.array() - xi).abs().minCoeff(&best);
@@ -200,6 +248,7 @@ StripStructure uniform_strip_structure(const StructuralModel& model, double semi
   s.xi = Eigen::VectorXd::LinSpaced(stations, 0.5 / stations, 1.0 - 0.5 / stations);
   s.weights = Eigen::VectorXd::Constant(stations, 1.0 / stations);
   s.elastic_axis_a_h = Eigen::VectorXd::Constant(stations, model.elastic_axis_a_h);
+  s.chord_ratio = Eigen::VectorXd::Ones(stations);
   s.semi_chord_m = semi_chord_m;
   return s;
 }
