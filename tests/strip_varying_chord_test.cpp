@@ -27,7 +27,6 @@ namespace stallflutter {
 namespace {
 
 constexpr double kScale = 1.3;  // the column's chord over geometry.chord_m in the scaled description
-constexpr double kLcoSpeed = 9.0;  // m/s: a stable stall cycle of the 1.3 c wing
 
 // The 2 + 2-mode wing of cases/stall-flutter-strip.toml at 8 stations with its chord column
 // 1.3 c, described with the reference semi-chord b = c / 2 (rho_s = 1.3: `scaled`) and
@@ -92,6 +91,15 @@ TEST(StripVaryingChord, AConstantChordColumnEqualToTheReferenceChangesNothing) {
   EXPECT_EQ(fx, fy);
 }
 
+// Two flutter points (FlutterSearch or PkFlutter) of one wing: found, at one speed and frequency.
+template <class Point>
+void expect_same_flutter_point(const Point& a, const Point& b) {
+  ASSERT_TRUE(a.found()) << a.BriefReport();
+  ASSERT_TRUE(b.found()) << b.BriefReport();
+  EXPECT_NEAR(a.speed_m_s / b.speed_m_s, 1.0, 1e-9) << a.BriefReport() << " / " << b.BriefReport();
+  EXPECT_NEAR(a.frequency_hz / b.frequency_hz, 1.0, 1e-9) << a.BriefReport() << " / " << b.BriefReport();
+}
+
 TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneFlutterDivergenceAndPkPoint) {
   // Linear analyses: eigenvalues, their zero crossing by bisection to 1e-13 relative, the
   // divergence eigenvalue, p-k's secant on k to 1e-13: the two descriptions are the same
@@ -100,11 +108,7 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneFlutterDivergenceAndP
   const AerodynamicsDefinition& aero = t.c.model.aero;
   const BracketingOptions tight{.relative_tolerance = 1e-13};
   const FlutterSearch a = find_flutter_speed(t.scaled, aero, 1.0, 200.0, tight);
-  const FlutterSearch b = find_flutter_speed(t.plain, aero, 1.0, 200.0, tight);
-  ASSERT_TRUE(a.found()) << a.BriefReport();
-  ASSERT_TRUE(b.found()) << b.BriefReport();
-  EXPECT_NEAR(a.speed_m_s / b.speed_m_s, 1.0, 1e-9) << a.BriefReport() << " / " << b.BriefReport();
-  EXPECT_NEAR(a.frequency_hz / b.frequency_hz, 1.0, 1e-9);
+  expect_same_flutter_point(a, find_flutter_speed(t.plain, aero, 1.0, 200.0, tight));
   // The larger chord moves the flutter point (the loads grow with the chord): the scaling is not
   // trivially satisfied by an analysis that ignores rho_s.
   const FlutterSearch original = find_flutter_speed(*t.c.strip, aero, 1.0, 200.0, tight);
@@ -117,10 +121,7 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneFlutterDivergenceAndP
 
   const PkFlutter pa = pk_flutter(t.scaled, aero, 1.0, 200.0, tight);
   const PkFlutter pb = pk_flutter(t.plain, aero, 1.0, 200.0, tight);
-  ASSERT_TRUE(pa.found()) << pa.BriefReport();
-  ASSERT_TRUE(pb.found()) << pb.BriefReport();
-  EXPECT_NEAR(pa.speed_m_s / pb.speed_m_s, 1.0, 1e-9) << pa.BriefReport() << " / " << pb.BriefReport();
-  EXPECT_NEAR(pa.frequency_hz / pb.frequency_hz, 1.0, 1e-9);
+  expect_same_flutter_point(pa, pb);
   // The reduced frequencies are per their own reference chords: k = omega b / U.
   EXPECT_NEAR(pa.reduced_frequency * kScale / pb.reduced_frequency, 1.0, 1e-9);
 }
@@ -168,7 +169,10 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneHistoryThroughStallAn
   // the same discrete equations in two units, so the same solution to Newton's tolerance.
   const TwoDescriptions t = two_descriptions();
   const ModelDefinition& d = t.c.model;
-  const double u = kLcoSpeed;
+  // 1.2 times the stall onset: where the original wing (12 m/s, onset 9.74 m/s) has its stable cycle.
+  const StallOnset onset = strip_stall_onset_speed(t.plain, d.aero, d.root_angle_rad, 200.0);
+  ASSERT_TRUE(onset.found()) << onset.message;
+  const double u = 1.2 * onset.speed_m_s;
   StripAeroelasticSystem sa(t.scaled, d.aero, d.root_angle_rad, u), sb(t.plain, d.aero, d.root_angle_rad, u);
   SimulationOptions options = t.c.simulation;
   options.cvode.tolerances = {1e-10, 1e-12};

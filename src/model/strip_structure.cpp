@@ -120,10 +120,14 @@ StripStructureResult strip_structure_from_modal(const ModalModel& model, double 
   s.theta.resize(options.stations, n);
   s.elastic_axis_a_h.resize(options.stations);
   s.chord_ratio = Eigen::VectorXd::Ones(options.stations);
+  // A constant column is taken as it is (its linear interpolation could round off it by an ulp,
+  // and one chord ratio keeps the frequency domain at one evaluation of C per frequency).
+  const bool one_chord = std::all_of(model.chord_m.begin(), model.chord_m.end(),
+                                     [&](double c) { return c == model.chord_m.front(); });
   for (int i = 0; i < options.stations; ++i) {
     const double y = y0 + span * s.xi[i];
     const double a_h = model.elastic_axis_a_h.empty() ? elastic_axis_a_h : model.elastic_axis_a_h_at(y);
-    const double b_s = model.chord_m.empty() ? b : 0.5 * model.chord_at(y);
+    const double b_s = model.chord_m.empty() ? b : 0.5 * (one_chord ? model.chord_m.front() : model.chord_at(y));
     s.elastic_axis_a_h[i] = a_h;
     s.chord_ratio[i] = b_s / b;
     for (int k = 0; k < n; ++k) {
