@@ -16,6 +16,7 @@
 #include "case_file.hpp"
 #include "cli_runner.hpp"
 #include "harmonic/strip_harmonic_balance.hpp"
+#include "model/lag_model.hpp"
 #include "model/linear_stability.hpp"
 #include "model/pk_method.hpp"
 #include "model/strip_aeroelastic_system.hpp"
@@ -163,10 +164,11 @@ SimulationSummary run_from_equilibrium(StripAeroelasticSystem& system, const Sim
 }
 
 TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneHistoryThroughStallAndOneCycle) {
-  // The time domain at the same physical times (rtol 1e-10: the two integrations take different
-  // steps in their own tau, so they differ by their accumulated errors, ~1e-8 of the motion over
-  // the run), then the settled cycle's frequency in Hz and amplitude, and HB-N from each cycle:
-  // the same discrete equations in two units, so the same solution to Newton's tolerance.
+  // The time domain at the same physical times through 73 kink crossings (rtol 1e-10: the two
+  // integrations take different steps in their own tau, so they differ by their accumulated
+  // errors: measured 1.5e-9 of the motion over 4 s; tolerance 1e-8), then the settled cycle's
+  // frequency in Hz (measured 1e-11 apart), and HB-4 from each cycle: the same discrete equations
+  // in two units, so the same solution to Newton's tolerance (measured to rounding; 1e-9).
   const TwoDescriptions t = two_descriptions();
   const ModelDefinition& d = t.c.model;
   // 1.2 times the stall onset: where the original wing (12 m/s, onset 9.74 m/s) has its stable cycle.
@@ -176,20 +178,20 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneHistoryThroughStallAn
   StripAeroelasticSystem sa(t.scaled, d.aero, d.root_angle_rad, u), sb(t.plain, d.aero, d.root_angle_rad, u);
   SimulationOptions options = t.c.simulation;
   options.cvode.tolerances = {1e-10, 1e-12};
-  options.duration_s = 1.0;
+  options.duration_s = 4.0;
   options.early_stop = false;
   options.output_interval_s = 0.01;
   const SimulationSummary ha = run_from_equilibrium(sa, options), hb = run_from_equilibrium(sb, options);
   ASSERT_TRUE(ha.usable()) << ha.BriefReport();
   ASSERT_TRUE(hb.usable()) << hb.BriefReport();
-  EXPECT_GT(ha.restarts, 0);  // it stalled
+  EXPECT_GT(ha.restarts, 0) << ha.BriefReport();  // it stalled
   ASSERT_EQ(ha.history.size(), hb.history.size());
   double scale = 0.0;
   for (const HistoryRow& row : hb.history) scale = std::max({scale, std::abs(row.q1), std::abs(row.q2)});
   for (std::size_t i = 0; i < ha.history.size(); ++i) {
     ASSERT_NEAR(ha.history[i].t_s, hb.history[i].t_s, 1e-12);
-    EXPECT_NEAR(ha.history[i].q1, hb.history[i].q1, 1e-7 * scale) << "t = " << ha.history[i].t_s;
-    EXPECT_NEAR(ha.history[i].q2, hb.history[i].q2, 1e-7 * scale) << "t = " << ha.history[i].t_s;
+    EXPECT_NEAR(ha.history[i].q1, hb.history[i].q1, 1e-8 * scale) << "t = " << ha.history[i].t_s;
+    EXPECT_NEAR(ha.history[i].q2, hb.history[i].q2, 1e-8 * scale) << "t = " << ha.history[i].t_s;
     EXPECT_NEAR(ha.history[i].alpha_deg, hb.history[i].alpha_deg, 1e-6) << "t = " << ha.history[i].t_s;
     EXPECT_NEAR(ha.history[i].cl, hb.history[i].cl, 1e-6) << "t = " << ha.history[i].t_s;
     // h at the elastic axis in metres: the arm (1/2 + a_h) b_s of the scaled description.
@@ -225,6 +227,39 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneHistoryThroughStallAn
   EXPECT_NEAR(ra.frequency_hz / ca.cycle.frequency_hz, 1.0, 1e-3);
 }
 
+TEST(StripVaryingChord, TheShippedTaperedGolandWingFluttersAtOneSpeedWhateverItsReferenceChord) {
+  // cases/goland-wing-tapered.toml (root chord as geometry.chord_m, rho_s from 1 to 0.5) read
+  // again with the tip chord as the reference (rho_s from 2 to 1), through the case reader and
+  // strip_structure_of: one flutter point (1e-9, as above). Less chord outboard, less
+  // aerodynamic load where the twist is largest: it flutters and diverges later than the
+  // untapered wing of cases/goland-wing.toml.
+  const Case root = load_case(testing::shipped_case("goland-wing-tapered.toml"));
+  const Case tip = load_case(testing::shipped_case("goland-wing-tapered.toml"), {"geometry.chord_m=0.9144"});
+  for (int s = 0; s < root.strip->station_count(); ++s) {
+    // The CSV's chord is 1.8288 (1 - y / 2 l) to 17 digits, linear between its stations.
+    const double xi = root.strip->xi[s];
+    EXPECT_NEAR(root.strip->chord_ratio[s], 1.0 - 0.5 * xi, 1e-12) << "station " << s;
+    EXPECT_NEAR(tip.strip->chord_ratio[s], 2.0 - xi, 1e-12) << "station " << s;
+  }
+  const BracketingOptions tight{.relative_tolerance = 1e-13};
+  const FlutterSearch a = find_flutter_speed(*root.strip, root.model.aero, 50.0, 400.0, tight);
+  expect_same_flutter_point(a, find_flutter_speed(*tip.strip, tip.model.aero, 50.0, 400.0, tight));
+  // p-k with the model's own rational lag as C(k) is exact at p = i k: each station's C(rho_s k)
+  // of p-k meets the time domain's station lags (rho_s z' = -p z + c w) at the eigenvalue
+  // flutter point (1e-8, as for the constant chord in strip_aeroelastic_system_test).
+  const LagModel lag = root.model.aero.lag_model();
+  const PkFlutter pk = pk_flutter(*root.strip, root.model.aero, 50.0, 400.0, {.relative_tolerance = 1e-12},
+                                  [&](double k) { return lag.at_reduced_frequency(k); });
+  ASSERT_TRUE(pk.found()) << pk.BriefReport();
+  EXPECT_NEAR(pk.speed_m_s / a.speed_m_s, 1.0, 1e-8) << pk.BriefReport() << " / " << a.BriefReport();
+  EXPECT_NEAR(pk.frequency_hz / a.frequency_hz, 1.0, 1e-8) << pk.BriefReport() << " / " << a.BriefReport();
+  const Case untapered = load_case(testing::shipped_case("goland-wing.toml"));
+  const FlutterSearch u = find_flutter_speed(*untapered.strip, untapered.model.aero, 50.0, 400.0, tight);
+  ASSERT_TRUE(u.found()) << u.BriefReport();
+  EXPECT_GT(a.speed_m_s, 1.05 * u.speed_m_s);
+  EXPECT_GT(divergence_speed(*root.strip, root.model.aero), 1.2 * divergence_speed(*untapered.strip, untapered.model.aero));
+}
+
 TEST(StripVaryingChord, TaperedWingsStaticLoadsAreTheQuadratureOfItsChordAndShapes) {
   // At rest at q = 0 with the root angle theta_R below stall, every station carries its static
   // loads L = q c(y) a0L theta_R at its quarter chord and M = q c(y)^2 a0M theta_R, so
@@ -234,7 +269,7 @@ TEST(StripVaryingChord, TaperedWingsStaticLoadsAreTheQuadratureOfItsChordAndShap
   // interpolated shapes (error ~ h^4 f'''' / 180: below 1e-12 relative). Without apparent mass
   // (s1 = s2 = s3 = 0) the accelerations at rest are M^-1 Q / (rho U^2 b^2 l). The station sum
   // is Gauss-Legendre at 32 stations of a piecewise-cubic integrand (the Hermite shapes, whose
-  // third derivative jumps at the 201 table stations by O(h)): measured 1e-11; tolerance 1e-9.
+  // third derivative jumps at the 201 table stations by O(h)): measured 1e-10; tolerance 1e-9.
   const Case c = load_case(testing::shipped_case("stall-flutter-strip.toml"));
   ModelDefinition d = c.model;
   d.aero.lift.s1 = d.aero.lift.s2 = d.aero.lift.s3 = 0.0;
