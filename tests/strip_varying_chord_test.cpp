@@ -22,6 +22,7 @@
 #include "model/strip_aeroelastic_system.hpp"
 #include "model/strip_structure.hpp"
 #include "simulation/time_simulation.hpp"
+#include "stability/floquet.hpp"
 #include "strip_taper.hpp"
 
 namespace stallflutter {
@@ -167,7 +168,7 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneHistoryThroughStallAn
   // The time domain at the same physical times through 73 kink crossings (rtol 1e-10: the two
   // integrations take different steps in their own tau, so they differ by their accumulated
   // errors: measured 1.5e-9 of the motion over 4 s; tolerance 1e-8), then the settled cycle's
-  // frequency in Hz (measured 1e-11 apart), and HB-4 from each cycle: the same discrete equations
+  // frequency in Hz (measured 1e-11 apart) and Floquet multipliers, and HB-4 from each cycle: the same discrete equations
   // in two units, so the same solution to Newton's tolerance (measured to rounding; 1e-9).
   const TwoDescriptions t = two_descriptions();
   const ModelDefinition& d = t.c.model;
@@ -207,6 +208,21 @@ TEST(StripVaryingChord, OneWingWithTwoReferenceChordsHasOneHistoryThroughStallAn
   ASSERT_EQ(ca.outcome, Outcome::kLimitCycle) << ca.BriefReport();
   ASSERT_EQ(cb.outcome, Outcome::kLimitCycle) << cb.BriefReport();
   EXPECT_NEAR(ca.cycle.frequency_hz / cb.cycle.frequency_hz, 1.0, 1e-7);
+  // The Floquet multipliers are dimensionless: the flow maps over one period are similar (the
+  // states differ by per-tau rates and the scale of H), so the same dominant multiplier, by
+  // Krylov at its default tolerances (residuals 1e-9): measured 4e-10 apart (|mu| = 0.26); 1e-7.
+  FloquetOptions floquet;
+  floquet.start_tau = ca.cycle.samples.tau0;
+  const FloquetResult fa = floquet_multipliers(sa, ca.cycle.samples.state_at_tau0, ca.cycle.samples.period_tau, floquet);
+  floquet.start_tau = cb.cycle.samples.tau0;
+  const FloquetResult fb = floquet_multipliers(sb, cb.cycle.samples.state_at_tau0, cb.cycle.samples.period_tau, floquet);
+  ASSERT_TRUE(fa.usable()) << fa.BriefReport();
+  ASSERT_TRUE(fb.usable()) << fb.BriefReport();
+  EXPECT_NEAR(fa.largest_nontrivial_modulus, fb.largest_nontrivial_modulus, 1e-7);
+  EXPECT_EQ(fa.stable, fb.stable);
+  EXPECT_EQ(fa.kink_crossings, fb.kink_crossings);
+  EXPECT_GT(fa.kink_crossings, 0);
+  EXPECT_LT(std::abs(fa.trivial - 1.0), 1e-6);
   HbnOptions hbn;
   hbn.harmonics = 4;
   const StripHarmonicBalance ba(t.scaled, d.aero, d.root_angle_rad, u, hbn), bb(t.plain, d.aero, d.root_angle_rad, u, hbn);
