@@ -217,32 +217,41 @@ TEST(StripHarmonicBalance, StateAtPhaseSatisfiesTheStructureAndLagEquationsOfThe
   // pointwise: the system's own right-hand side at state_at_phase(psi) gives the accelerations
   // and lag rates that omega d/dpsi of state_at_phase gives (central differences in psi, step
   // 1e-4: truncation ~1e-9 of the first harmonic).
+  // The case's wing at 12 m/s, and the same wing tapered 2:1 (each station's lag with its rho_s)
+  // at 1.2 times its stall onset, where it has a stable stall cycle too.
   const Case c = strip_case(4);
-  const double speed = 12.0;
-  const StripCycle td =
-      settled_strip_cycle(*c.strip, c.model.aero, c.model.root_angle_rad, speed, testing::tight_options(120.0));
-  ASSERT_TRUE(td.samples.usable) << td.summary.FullReport();
-  HbnOptions options;
-  options.harmonics = 6;
-  const StripHarmonicBalance hb(*c.strip, c.model.aero, c.model.root_angle_rad, speed, options);
-  const StripHbnResult r = hb.solve(hb.guess_from_samples(td.samples));
-  ASSERT_TRUE(r.converged()) << r.FullReport();
-  StripAeroelasticSystem system(*c.strip, c.model.aero, c.model.root_angle_rad, speed);
-  const double h = 1e-4;
-  for (double psi : {0.0, 1.0, 2.5, 4.0}) {
-    std::vector<double> y = hb.state_at_phase(r.solution, psi);
-    ASSERT_EQ(y.size(), system.state_size());
-    const std::vector<double> plus = hb.state_at_phase(r.solution, psi + h), minus = hb.state_at_phase(r.solution, psi - h);
-    system.set_regions_from_state(0.0, y);
-    std::vector<double> ydot(y.size());
-    ASSERT_TRUE(system.rhs(0.0, y, ydot));
-    double scale = 0.0;
-    for (double v : ydot) scale = std::max(scale, std::abs(v));
-    for (std::size_t i = 0; i < y.size(); ++i) {
-      const bool stall_rate = i >= system.index_cl2(0) && (i - system.index_cl2(0)) % 2 == 1;
-      if (stall_rate) continue;  // Cz2'' is the AFT-balanced equation, not satisfied pointwise
-      const double fd = r.solution.omega * (plus[i] - minus[i]) / (2 * h);
-      EXPECT_NEAR(ydot[i], fd, 1e-7 * scale) << "state " << i << " at psi = " << psi;
+  const StripStructure tapered = testing::strip_of(
+      testing::modal_wing_with_chord(c.model, testing::linear_taper(c.model, 0.5)), c.model, c.model.semi_chord_m(), 4);
+  const StallOnset onset = strip_stall_onset_speed(tapered, c.model.aero, c.model.root_angle_rad, 100.0);
+  ASSERT_TRUE(onset.found()) << onset.message;
+  for (const auto& [structure, speed] : {std::pair<const StripStructure&, double>{*c.strip, 12.0},
+                                         std::pair<const StripStructure&, double>{tapered, 1.2 * onset.speed_m_s}}) {
+    SCOPED_TRACE(&structure == &tapered ? "tapered 2:1" : "constant chord");
+    const StripCycle td =
+        settled_strip_cycle(structure, c.model.aero, c.model.root_angle_rad, speed, testing::tight_options(120.0));
+    ASSERT_TRUE(td.samples.usable) << td.summary.FullReport();
+    HbnOptions options;
+    options.harmonics = 6;
+    const StripHarmonicBalance hb(structure, c.model.aero, c.model.root_angle_rad, speed, options);
+    const StripHbnResult r = hb.solve(hb.guess_from_samples(td.samples));
+    ASSERT_TRUE(r.converged()) << r.FullReport();
+    StripAeroelasticSystem system(structure, c.model.aero, c.model.root_angle_rad, speed);
+    const double h = 1e-4;
+    for (double psi : {0.0, 1.0, 2.5, 4.0}) {
+      std::vector<double> y = hb.state_at_phase(r.solution, psi);
+      ASSERT_EQ(y.size(), system.state_size());
+      const std::vector<double> plus = hb.state_at_phase(r.solution, psi + h), minus = hb.state_at_phase(r.solution, psi - h);
+      system.set_regions_from_state(0.0, y);
+      std::vector<double> ydot(y.size());
+      ASSERT_TRUE(system.rhs(0.0, y, ydot));
+      double scale = 0.0;
+      for (double v : ydot) scale = std::max(scale, std::abs(v));
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        const bool stall_rate = i >= system.index_cl2(0) && (i - system.index_cl2(0)) % 2 == 1;
+        if (stall_rate) continue;  // Cz2'' is the AFT-balanced equation, not satisfied pointwise
+        const double fd = r.solution.omega * (plus[i] - minus[i]) / (2 * h);
+        EXPECT_NEAR(ydot[i], fd, 1e-7 * scale) << "state " << i << " at psi = " << psi;
+      }
     }
   }
 }
@@ -253,47 +262,54 @@ TEST(StripHarmonicBalance, UnstalledItsStructureRowsVanishAtTheEigenvalueFlutter
   // eigenvector of the strip system's state matrix (an independent computation: eigenvalues of
   // the first-order system, not the frequency-domain G) must solve them, to the eigenvalue's
   // distance from the imaginary axis; 1 % off in frequency it must not.
+  // The case's wing and the same wing tapered 2:1 (G(nu) with each station's C(i nu rho_s)
+  // against the time domain's station lags).
   const Case c = strip_case(16);
-  const FlutterSearch flutter = find_flutter_speed(*c.strip, c.model.aero, 1.0, 100.0);
-  ASSERT_TRUE(flutter.found()) << flutter.message;
-  const double speed = flutter.speed_m_s;
-  StripAeroelasticSystem system(*c.strip, c.model.aero, 0.0, speed);
-  const Eigen::ComplexEigenSolver<Eigen::MatrixXd> eigen(system.linear_state_matrix());
-  Eigen::Index best = -1;  // the oscillatory root nearest the imaginary axis
-  for (Eigen::Index i = 0; i < eigen.eigenvalues().size(); ++i) {
-    const std::complex<double> l = eigen.eigenvalues()[i];
-    if (l.imag() > 1e-9 && (best < 0 || std::abs(l.real()) < std::abs(eigen.eigenvalues()[best].real()))) best = i;
+  const StripStructure tapered = testing::strip_of(
+      testing::modal_wing_with_chord(c.model, testing::linear_taper(c.model, 0.5)), c.model, c.model.semi_chord_m(), 16);
+  for (const StripStructure* structure : {c.strip.get(), &tapered}) {
+    SCOPED_TRACE(structure == &tapered ? "tapered 2:1" : "constant chord");
+    const FlutterSearch flutter = find_flutter_speed(*structure, c.model.aero, 1.0, 100.0);
+    ASSERT_TRUE(flutter.found()) << flutter.message;
+    const double speed = flutter.speed_m_s;
+    StripAeroelasticSystem system(*structure, c.model.aero, 0.0, speed);
+    const Eigen::ComplexEigenSolver<Eigen::MatrixXd> eigen(system.linear_state_matrix());
+    Eigen::Index best = -1;  // the oscillatory root nearest the imaginary axis
+    for (Eigen::Index i = 0; i < eigen.eigenvalues().size(); ++i) {
+      const std::complex<double> l = eigen.eigenvalues()[i];
+      if (l.imag() > 1e-9 && (best < 0 || std::abs(l.real()) < std::abs(eigen.eigenvalues()[best].real()))) best = i;
+    }
+    ASSERT_GE(best, 0);
+    const std::complex<double> lambda = eigen.eigenvalues()[best];
+    const double omega = lambda.imag();
+    EXPECT_LT(std::abs(lambda.real()), 1e-6 * omega);
+    EXPECT_NEAR(omega * speed / c.model.semi_chord_m() / (2.0 * std::numbers::pi), flutter.frequency_hz,
+                1e-6 * flutter.frequency_hz);
+    Eigen::VectorXcd mode = eigen.eigenvectors().col(best).head(4);
+    // q = Re(Q e^{i psi}) with the phase on q1 (Re Q_1 = 0) and max |Q| = 1e-3.
+    mode *= std::complex<double>(0.0, 1.0) * std::abs(mode[0]) / mode[0];
+    mode *= 1e-3 / mode.cwiseAbs().maxCoeff();
+    HbnOptions options;
+    options.harmonics = 2;
+    const StripHarmonicBalance hb(*structure, c.model.aero, 0.0, speed, options);
+    StripHbnSolution x;
+    x.harmonics = 2;
+    x.phase_mode = 0;
+    x.omega = omega;
+    for (int k = 0; k < 4; ++k) {
+      FourierCoefficients q = FourierCoefficients::Zero(5);
+      q[1] = mode[k].real();
+      q[2] = -mode[k].imag();
+      x.q.push_back(q);
+    }
+    x.cl2.assign(16, FourierCoefficients::Zero(5));
+    x.cm2.assign(16, FourierCoefficients::Zero(5));
+    for (const FourierCoefficients& a : hb.alpha_coefficients(x)) ASSERT_LT(std::abs(a[0]) + std::hypot(a[1], a[2]), 0.1);
+    const double at = hb.residual(hb.pack_unknowns(x), 0).cwiseAbs().maxCoeff();
+    x.omega *= 1.01;
+    const double off = hb.residual(hb.pack_unknowns(x), 0).cwiseAbs().maxCoeff();
+    EXPECT_LT(at, 1e-5 * off) << at << " vs " << off;
   }
-  ASSERT_GE(best, 0);
-  const std::complex<double> lambda = eigen.eigenvalues()[best];
-  const double omega = lambda.imag();
-  EXPECT_LT(std::abs(lambda.real()), 1e-6 * omega);
-  EXPECT_NEAR(omega * speed / c.model.semi_chord_m() / (2.0 * std::numbers::pi), flutter.frequency_hz,
-              1e-6 * flutter.frequency_hz);
-  Eigen::VectorXcd mode = eigen.eigenvectors().col(best).head(4);
-  // q = Re(Q e^{i psi}) with the phase on q1 (Re Q_1 = 0) and max |Q| = 1e-3.
-  mode *= std::complex<double>(0.0, 1.0) * std::abs(mode[0]) / mode[0];
-  mode *= 1e-3 / mode.cwiseAbs().maxCoeff();
-  HbnOptions options;
-  options.harmonics = 2;
-  const StripHarmonicBalance hb(*c.strip, c.model.aero, 0.0, speed, options);
-  StripHbnSolution x;
-  x.harmonics = 2;
-  x.phase_mode = 0;
-  x.omega = omega;
-  for (int k = 0; k < 4; ++k) {
-    FourierCoefficients q = FourierCoefficients::Zero(5);
-    q[1] = mode[k].real();
-    q[2] = -mode[k].imag();
-    x.q.push_back(q);
-  }
-  x.cl2.assign(16, FourierCoefficients::Zero(5));
-  x.cm2.assign(16, FourierCoefficients::Zero(5));
-  for (const FourierCoefficients& a : hb.alpha_coefficients(x)) ASSERT_LT(std::abs(a[0]) + std::hypot(a[1], a[2]), 0.1);
-  const double at = hb.residual(hb.pack_unknowns(x), 0).cwiseAbs().maxCoeff();
-  x.omega *= 1.01;
-  const double off = hb.residual(hb.pack_unknowns(x), 0).cwiseAbs().maxCoeff();
-  EXPECT_LT(at, 1e-5 * off) << at << " vs " << off;
 }
 
 TEST(StripHarmonicBalance, InvalidOptionsTheFrozenLawAndAMismatchedGuessAreRefusedSayingWhy) {
