@@ -55,7 +55,7 @@ TEST(StripVaryingChord, TheChordRatiosAreTheColumnsChordOverTheReferenceOne) {
   ASSERT_TRUE(t.plain.Validate(&why)) << why;
   for (int s = 0; s < t.scaled.station_count(); ++s) {
     EXPECT_NEAR(t.scaled.chord_ratio[s], kScale, 1e-15);  // one rounding of 1.3 c / 2 / (c / 2)
-    EXPECT_NEAR(t.plain.chord_ratio[s], 1.0, 1e-15);
+    EXPECT_NEAR(t.plain.chord_ratios()[s], 1.0, 1e-15);  // stored empty: all 1
   }
   // A tapered column: rho_s = c(y_s) / c_root, linear in y (ModalModel::chord_at).
   const ModelDefinition& d = t.c.model;

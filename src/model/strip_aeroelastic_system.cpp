@@ -82,16 +82,25 @@ void StripAeroelasticSystem::evaluate(double tau, std::span<const double> y) con
     theta_rate_ += theta.col(j) * v_[j];
   }
   const std::size_t poles = lag_poles();
-  for (std::size_t s = 0; s < stations_; ++s) {
-    const auto i = static_cast<Eigen::Index>(s);
-    const double r = rho_[i];
-    const double pitch_rate = r * theta_rate_[i];  // d theta / d tau_s, the station's own time
-    const double w = alpha_[i] + pitch_rate;
-    double circulation = lag_.direct * w;
-    for (std::size_t k = 0; k < poles; ++k) circulation += y[index_lag(s, k)];
-    const double rate_part = r * (alpha_u_rate_ + theta_rate_[i]);  // d alpha_s / d tau_s without -H_s . q''
-    cl_rest_[i] = lift_.s1 * rate_part + lift_.s3 * pitch_rate + lift_.a0 * circulation + y[index_cl2(s)];
-    cm_rest_[i] = moment_.s1 * rate_part + moment_.s3 * pitch_rate + moment_.a0 * circulation + y[index_cm2(s)];
+  // kScaled: a varying chord (rho_s != 1); a uniform chord (no chord_ratio) compiles without the
+  // scalings, as fast as before they existed.
+  auto station_loads = [&]<bool kScaled>() {
+    for (std::size_t s = 0; s < stations_; ++s) {
+      const auto i = static_cast<Eigen::Index>(s);
+      const double r = kScaled ? rho_[i] : 1.0;
+      const double pitch_rate = r * theta_rate_[i];  // d theta / d tau_s, the station's own time
+      const double w = alpha_[i] + pitch_rate;
+      double circulation = lag_.direct * w;
+      for (std::size_t k = 0; k < poles; ++k) circulation += y[index_lag(s, k)];
+      const double rate_part = r * (alpha_u_rate_ + theta_rate_[i]);  // d alpha_s / d tau_s without -H_s . q''
+      cl_rest_[i] = lift_.s1 * rate_part + lift_.s3 * pitch_rate + lift_.a0 * circulation + y[index_cl2(s)];
+      cm_rest_[i] = moment_.s1 * rate_part + moment_.s3 * pitch_rate + moment_.a0 * circulation + y[index_cm2(s)];
+    }
+  };
+  if (structure_.chord_ratio.size() == 0) {
+    station_loads.template operator()<false>();
+  } else {
+    station_loads.template operator()<true>();
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     load_[j] = lift_weight_.col(j).dot(cl_rest_) + moment_weight_.col(j).dot(cm_rest_) - stiffness_.row(j).dot(q_) -
@@ -111,26 +120,33 @@ bool StripAeroelasticSystem::rhs(double tau, std::span<const double> y, std::spa
     ydot[n_ + k] = acc_[static_cast<Eigen::Index>(k)];
   }
   const std::size_t poles = lag_poles();
-  for (std::size_t s = 0; s < stations_; ++s) {
-    const auto i = static_cast<Eigen::Index>(s);
-    const double w = alpha_[i] + rho_[i] * theta_rate_[i];
-    const double per_rho = inv_rho_[i], per_rho2 = inv_rho2_[i];
-    for (std::size_t k = 0; k < poles; ++k) {
-      const std::size_t z = index_lag(s, k);
-      ydot[z] = (-lag_.poles[k] * y[z] + lag_.residues[k] * w) * per_rho;
+  auto station_states = [&]<bool kScaled>() {  // as in evaluate: kScaled for a varying chord
+    for (std::size_t s = 0; s < stations_; ++s) {
+      const auto i = static_cast<Eigen::Index>(s);
+      const double w = alpha_[i] + (kScaled ? rho_[i] : 1.0) * theta_rate_[i];
+      const double per_rho = kScaled ? inv_rho_[i] : 1.0, per_rho2 = kScaled ? inv_rho2_[i] : 1.0;
+      for (std::size_t k = 0; k < poles; ++k) {
+        const std::size_t z = index_lag(s, k);
+        ydot[z] = (-lag_.poles[k] * y[z] + lag_.residues[k] * w) * per_rho;
+      }
+      // Cz2'' + (r1 / rho) Cz2' + (r2 / rho^2) Cz2 = -(r2 / rho^2) dCz - (r3 / rho) dCz', the r's at
+      // the station's instantaneous dCz (its own time tau / rho written in tau).
+      const StaticDeviation::Segment& g = segments_[s];
+      const double dcl = g.lift_slope * alpha_[i] + g.lift_at_zero, dcm = g.moment_slope * alpha_[i] + g.moment_at_zero;
+      const double dcl_rate = g.lift_slope * alpha_rate_[i], dcm_rate = g.moment_slope * alpha_rate_[i];
+      const std::size_t l = index_cl2(s), m = index_cm2(s);
+      ydot[l] = y[l + 1];
+      ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] * per_rho - stall_.r2(dcl) * (y[l] + dcl) * per_rho2 -
+                    stall_.r3(dcl) * dcl_rate * per_rho;
+      ydot[m] = y[m + 1];
+      ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] * per_rho - stall_.r2(dcm) * (y[m] + dcm) * per_rho2 -
+                    stall_.r3(dcm) * dcm_rate * per_rho;
     }
-    // Cz2'' + (r1 / rho) Cz2' + (r2 / rho^2) Cz2 = -(r2 / rho^2) dCz - (r3 / rho) dCz', the r's at
-    // the station's instantaneous dCz (its own time tau / rho written in tau).
-    const StaticDeviation::Segment& g = segments_[s];
-    const double dcl = g.lift_slope * alpha_[i] + g.lift_at_zero, dcm = g.moment_slope * alpha_[i] + g.moment_at_zero;
-    const double dcl_rate = g.lift_slope * alpha_rate_[i], dcm_rate = g.moment_slope * alpha_rate_[i];
-    const std::size_t l = index_cl2(s), m = index_cm2(s);
-    ydot[l] = y[l + 1];
-    ydot[l + 1] = -stall_.r1(dcl) * y[l + 1] * per_rho - stall_.r2(dcl) * (y[l] + dcl) * per_rho2 -
-                  stall_.r3(dcl) * dcl_rate * per_rho;
-    ydot[m] = y[m + 1];
-    ydot[m + 1] = -stall_.r1(dcm) * y[m + 1] * per_rho - stall_.r2(dcm) * (y[m] + dcm) * per_rho2 -
-                  stall_.r3(dcm) * dcm_rate * per_rho;
+  };
+  if (structure_.chord_ratio.size() == 0) {
+    station_states.template operator()<false>();
+  } else {
+    station_states.template operator()<true>();
   }
   return all_finite(ydot.first(size_));
 }

@@ -136,6 +136,8 @@ StripStructureResult strip_structure_from_modal(const ModalModel& model, double 
       s.theta(i, k) = d.twist_rad;
     }
   }
+  // Every station at the reference chord: no chord ratio (the systems then skip the scalings).
+  if ((s.chord_ratio.array() == 1.0).all()) s.chord_ratio.resize(0);
   out.termination = StripStructureTermination::kBuilt;
   out.message = fmt::format("{} modes at {} Gauss-Legendre stations over {} m", n, options.stations, span);
   return out;

@@ -88,7 +88,8 @@ struct StripStructureResult {
 /// Theta = theta_k; M, K, C divided by rho b^4 l. The reference semi-chord b is `semi_chord_m`;
 /// where that is 0 and the model has a chord column, its first station's chord / 2 (a table of
 /// one chord, as modal_model_from_cantilever writes, needs no b). The station's semi-chord b_s is
-/// the column's chord / 2 interpolated linearly (ModalModel::chord_at), chord_ratio = b_s / b;
+/// the column's chord / 2 interpolated linearly (ModalModel::chord_at), chord_ratio = b_s / b (left
+/// empty where every ratio is 1, so that the systems skip the scalings);
 /// without the column b_s = b. a_h is the model's where it has the column, else `elastic_axis_a_h`.
 StripStructureResult strip_structure_from_modal(const ModalModel& model, double air_density_kg_m3,
                                                 double semi_chord_m, double elastic_axis_a_h,
