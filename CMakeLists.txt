@@ -14,6 +14,26 @@ option(STALLFLUTTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(STALLFLUTTER_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
 option(STALLFLUTTER_FUZZ "Build the libFuzzer targets of fuzz/ (clang; everything instrumented)" OFF)
 
+# The Python module (python/, docs/python.md): on by default where pybind11 and Python's headers
+# are found, off under sanitizers (an instrumented module cannot be loaded by python3).
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(Python3_FOUND AND pybind11_FOUND AND NOT STALLFLUTTER_SANITIZE AND NOT STALLFLUTTER_FUZZ)
+  set(python_default ON)
+else()
+  set(python_default OFF)
+endif()
+option(STALLFLUTTER_BUILD_PYTHON "Build the Python module stallflutter (pybind11) into build/python" ${python_default})
+if(STALLFLUTTER_BUILD_PYTHON AND NOT (Python3_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "STALLFLUTTER_BUILD_PYTHON needs Python 3 with its headers (python3-dev) and pybind11 "
+                      "(pybind11-dev): install them (scripts/install-deps.sh) or configure with -DSTALLFLUTTER_BUILD_PYTHON=OFF")
+endif()
+# The module is a shared object that links the static libraries: they are position independent.
+if(STALLFLUTTER_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+include(GNUInstallDirs)
+
 if(STALLFLUTTER_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "STALLFLUTTER_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
@@ -38,6 +58,9 @@ endif()
 add_subdirectory(src)
 add_subdirectory(apps)
 add_subdirectory(validation)
+if(STALLFLUTTER_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(STALLFLUTTER_FUZZ)
   add_subdirectory(fuzz)
 endif()
@@ -52,3 +75,16 @@ if(STALLFLUTTER_BUILD_BENCHMARKS)
     message(STATUS "Google Benchmark not found: bench/ is not built")
   endif()
 endif()
+
+# The CMake package: find_package(stallflutter CONFIG) gives stallflutter::<layer> (one per folder
+# of src/) and stallflutter::stallflutter (all of them), their dependencies found by
+# cmake/stallflutterConfig.cmake.in. Installed with the libraries, headers and the command.
+include(CMakePackageConfigHelpers)
+set(STALLFLUTTER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/stallflutter)
+install(EXPORT stallflutterTargets NAMESPACE stallflutter:: DESTINATION ${STALLFLUTTER_CMAKE_DIR})
+configure_package_config_file(cmake/stallflutterConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/stallflutterConfig.cmake INSTALL_DESTINATION ${STALLFLUTTER_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/stallflutterConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/stallflutterConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/stallflutterConfigVersion.cmake DESTINATION ${STALLFLUTTER_CMAKE_DIR})

@@ -12,3 +12,4 @@ target_link_libraries(stallflutter_cli PUBLIC stallflutter_core tomlplusplus::to
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 add_executable(stallflutter main.cpp)
 target_link_libraries(stallflutter PRIVATE stallflutter_cli)
+install(TARGETS stallflutter RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -355,20 +355,31 @@ std::string linear_report(const LinearAnalysis& a, const Interval& range) {
   return s;
 }
 
-int run_linear(const LinearArguments& a) {
-  std::optional<Interval> range;
-  if (a.speed_range_option->count() > 0) range = parse_interval("--speed-range", a.speed_range);
-  const Case c = a.input.load();
-  // The default range is the one the HB's linear starting point searches, so `linear` and a
-  // vanishing-amplitude `hb` name the same flutter point.
+}  // namespace
+
+Interval linear_default_range(const Case& c) {
+  // The range the HB's linear starting point searches, so that `linear` and a vanishing-amplitude
+  // `hb` name the same flutter point.
   const double ub = c.model.semi_chord_m() * c.model.torsion_frequency_rad_s();
   // Strip theory starts at 0.1 b omega_alpha: there the higher modes' reduced frequencies reach
   // about 100 at the lowest speed, beyond which their p-k iteration may not converge (Goland
   // 3 + 3 at 0.02 b omega_alpha).
-  if (!range) range = Interval{(c.strip ? 0.1 : 0.02) * ub, 40.0 * ub};
-  check_speeds(c, fmt::format("--speed-range {}:{}", range->low, range->high), {range->low, range->high});
+  return Interval{(c.strip ? 0.1 : 0.02) * ub, 40.0 * ub};
+}
 
-  const LinearAnalysis analysis = c.strip ? analyse_linear_strip(c, *range) : analyse_linear(c.model, *range);
+LinearAnalysis linear_analysis(const Case& c, const Interval& range) {
+  check_speeds(c, fmt::format("--speed-range {}:{}", range.low, range.high), {range.low, range.high});
+  return c.strip ? analyse_linear_strip(c, range) : analyse_linear(c.model, range);
+}
+
+namespace {
+
+int run_linear(const LinearArguments& a) {
+  std::optional<Interval> range;
+  if (a.speed_range_option->count() > 0) range = parse_interval("--speed-range", a.speed_range);
+  const Case c = a.input.load();
+  if (!range) range = linear_default_range(c);
+  const LinearAnalysis analysis = linear_analysis(c, *range);
   if (a.json) {
     print_json(linear_stability_json(analysis));
   } else {

@@ -9,7 +9,8 @@ foreach(line ${layer_lines})
   separate_arguments(below)
   file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   add_library(stallflutter_${layer} STATIC ${layer_sources})
-  target_include_directories(stallflutter_${layer} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(stallflutter_${layer} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/stallflutter>)
   target_compile_options(stallflutter_${layer} PRIVATE -Wall -Wextra -Wpedantic)
   target_link_libraries(stallflutter_${layer} PUBLIC Eigen3::Eigen fmt::fmt)
   foreach(dependency ${below})
@@ -19,6 +20,11 @@ foreach(line ${layer_lines})
     target_link_libraries(stallflutter_${layer} PUBLIC stallflutter_${dependency})
   endforeach()
   add_dependencies(stallflutter_${layer} stallflutter_layering)
+  # Installed as stallflutter::<layer>, with its headers under include/stallflutter/<layer>/
+  # (the same "<layer>/<header>.hpp" include paths as here).
+  set_target_properties(stallflutter_${layer} PROPERTIES EXPORT_NAME ${layer})
+  add_library(stallflutter::${layer} ALIAS stallflutter_${layer})
+  install(DIRECTORY ${layer} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stallflutter FILES_MATCHING PATTERN "*.hpp")
   list(APPEND all_layers stallflutter_${layer})
 endforeach()
 
@@ -36,3 +42,7 @@ target_link_libraries(stallflutter_integrators PRIVATE Boost::headers)
 
 add_library(stallflutter_core INTERFACE)
 target_link_libraries(stallflutter_core INTERFACE ${all_layers})
+set_target_properties(stallflutter_core PROPERTIES EXPORT_NAME stallflutter)
+add_library(stallflutter::stallflutter ALIAS stallflutter_core)
+install(TARGETS ${all_layers} stallflutter_core EXPORT stallflutterTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,0 +1,149 @@
+// simulate and linear from Python: the commands' runs (apps/), their JSON (apps/json_output.hpp)
+// as text for the package to parse, the history as numpy arrays. The GIL is released around
+// the library's solves only.
+#include <fmt/format.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "analysis_commands.hpp"
+#include "bindings.hpp"
+#include "command_support.hpp"
+#include "json_output.hpp"
+#include "output_files.hpp"
+#include "simulation/time_simulation.hpp"
+#include "stability/floquet.hpp"
+#include "strip_simulate.hpp"
+
+namespace py = pybind11;
+
+namespace stallflutter::python {
+
+namespace {
+
+/// The columns of kHistoryCsvHeader, in its order (append_history_fields writes them so).
+constexpr double HistoryRow::*kHistoryColumns[] = {
+    &HistoryRow::t_s,           &HistoryRow::tau,       &HistoryRow::q1,        &HistoryRow::q2,
+    &HistoryRow::q1_rate_per_s, &HistoryRow::q2_rate_per_s, &HistoryRow::h_m,   &HistoryRow::theta_deg,
+    &HistoryRow::alpha_deg,     &HistoryRow::cl,        &HistoryRow::cm,        &HistoryRow::cl2,
+    &HistoryRow::cm2};
+
+std::vector<std::string> history_column_names() {
+  std::vector<std::string> names;
+  const std::string_view header = kHistoryCsvHeader;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = header.find(',', start);
+    names.emplace_back(header.substr(start, comma - start));
+    if (comma == std::string_view::npos) return names;
+    start = comma + 1;
+  }
+}
+
+/// One float64 array per history column, keyed by the CSV header's names; each column copied
+/// once from the rows. Needs the GIL.
+py::dict history_arrays(const std::vector<HistoryRow>& rows) {
+  static const std::vector<std::string> names = history_column_names();
+  static_assert(std::size(kHistoryColumns) == 13, "kHistoryCsvHeader has 13 columns");
+  py::dict columns;
+  for (std::size_t k = 0; k < names.size() && k < std::size(kHistoryColumns); ++k) {
+    py::array_t<double> column(static_cast<py::ssize_t>(rows.size()));
+    double* out = column.mutable_data();
+    for (std::size_t i = 0; i < rows.size(); ++i) out[i] = rows[i].*kHistoryColumns[k];
+    columns[py::str(names[k])] = std::move(column);
+  }
+  return columns;
+}
+
+/// An optional number given for the command-line option `flag`: finite and > 0, refused in the
+/// words of that option otherwise (NumberOptionOf<true>::get).
+std::optional<double> positive_or_refuse(const std::optional<double>& value, std::string_view flag,
+                                         std::string_view unit) {
+  if (value && (!std::isfinite(*value) || *value <= 0.0)) {
+    throw UsageError(fmt::format("{} {}: must be a finite number > 0 ({})", flag, *value, unit));
+  }
+  return value;
+}
+
+/// The command line's message for a run that failed; SolverFailure (SolverError in Python).
+void refuse_failed_run(const SimulationSummary& summary) {
+  if (summary.outcome != Outcome::kFailed) return;
+  std::string message = "simulation failed: " + summary.termination;
+  if (summary.step_limit) {
+    message += " (the bound on the work of one run; raise it with --set simulation.max_steps=N)";
+  }
+  throw SolverFailure(message);
+}
+
+/// `simulate`: the run and its options as the command makes them (apps/commands.cpp), the
+/// result as (its --json text, its history arrays).
+py::tuple simulate_case(const LoadedCase& loaded, std::optional<double> speed_m_s, std::optional<double> duration_s,
+                        bool no_early_stop, bool allow_unstable_aero, const std::string& integrator, bool history) {
+  const Case& c = loaded.value;
+  speed_m_s = positive_or_refuse(speed_m_s, "--speed", "m/s");
+  duration_s = positive_or_refuse(duration_s, "--duration", "s");
+  const double speed = speed_m_s ? *speed_m_s : run_speed(c, PositiveOption{"--speed", "m/s"});
+
+  SimulationOptions options = simulation_options_at(c, speed);
+  if (duration_s) options.duration_s = *duration_s;
+  options.early_stop = !no_early_stop;
+  options.allow_unstable_aero = allow_unstable_aero;
+  options.integrator = parse_integrator(integrator);
+  options.record_history = history;
+
+  std::string json;
+  SimulationSummary summary;
+  if (c.strip) {
+    check_speeds(c, fmt::format("the speed {} m/s (--speed or flow.speed_m_s)", speed), {speed});
+    StripRun run;
+    {
+      py::gil_scoped_release release;
+      run = simulate_strip_case(c, speed, options);
+    }
+    refuse_failed_run(run.summary);
+    json = strip_simulation_json(run).dump(2);
+    summary = std::move(run.summary);
+  } else {
+    check_run_or_refuse(c, speed, speed_m_s.has_value(), duration_s.has_value(), options);
+    std::optional<FloquetResult> stability;
+    {
+      py::gil_scoped_release release;
+      summary = simulate(c.model, speed, c.disturbance, options);
+      if (summary.outcome == Outcome::kLimitCycle) stability = floquet_multipliers(c.model, speed, summary.cycle);
+    }
+    refuse_failed_run(summary);
+    json = simulation_json(summary, stability ? &*stability : nullptr).dump(2);
+  }
+  return py::make_tuple(json, history_arrays(summary.history));
+}
+
+/// `linear`: the --speed-range text as the command parses it (default linear_default_range).
+std::string linear_case(const LoadedCase& loaded, const std::optional<std::string>& speed_range) {
+  const Case& c = loaded.value;
+  const Interval range = speed_range ? parse_interval("--speed-range", *speed_range) : linear_default_range(c);
+  LinearAnalysis analysis;
+  {
+    py::gil_scoped_release release;
+    analysis = linear_analysis(c, range);
+  }
+  return linear_stability_json(analysis).dump(2);
+}
+
+}  // namespace
+
+void bind_analyses(py::module_& m) {
+  m.def("simulate", &simulate_case, py::arg("case"), py::arg("speed_m_s"), py::arg("duration_s"),
+        py::arg("no_early_stop"), py::arg("allow_unstable_aero"), py::arg("integrator"), py::arg("history"),
+        "The simulate command's run: (its --json text, {history column: float64 array}).");
+  m.def("linear", &linear_case, py::arg("case"), py::arg("speed_range"),
+        "The linear command's analysis: its --json text.");
+}
+
+}  // namespace stallflutter::python
