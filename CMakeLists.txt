@@ -16,6 +16,11 @@ option(STALLFLUTTER_FUZZ "Build the libFuzzer targets of fuzz/ (clang; everythin
 
 # The Python module (python/, docs/python.md): on by default where pybind11 and Python's headers
 # are found, off under sanitizers (an instrumented module cannot be loaded by python3).
+# Debian's interpreter, for which install-deps.sh installs numpy and pytest, before any other on
+# the PATH (a pyenv shim, a virtual environment); -DPython3_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
 find_package(pybind11 2.6 CONFIG QUIET)
 if(Python3_FOUND AND pybind11_FOUND AND NOT STALLFLUTTER_SANITIZE AND NOT STALLFLUTTER_FUZZ)

@@ -47,8 +47,8 @@ Overrides = Union[Mapping[str, Any], Iterable[str], None]
 
 def _toml_text(key: str, value: Any) -> str:
     """A Python value as the TOML text of ``--set key=TEXT``: bool as true/false, a number with
-    all its digits (repr), a string as given (a bare word or TOML text, as on the command line),
-    a list or tuple as a TOML array."""
+    all its digits (repr), a string as a TOML string (quoted: any text, spaces included), a list
+    or tuple as a TOML array."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -60,9 +60,9 @@ def _toml_text(key: str, value: Any) -> str:
             return "inf" if value > 0 else "-inf"
         return repr(value)
     if isinstance(value, str):
-        return value
+        return _json.dumps(value)  # a JSON string is a TOML basic string (escapes included)
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_json.dumps(v) if isinstance(v, str) else _toml_text(key, v) for v in value) + "]"
+        return "[" + ", ".join(_toml_text(key, v) for v in value) + "]"
     raise TypeError(f"override {key!r}: a {type(value).__name__} is not a TOML value (bool, int, float, str or a list)")
 
 
@@ -136,7 +136,8 @@ def load_case(path: str, overrides: Overrides = None) -> Case:
     Args:
         path: the case file.
         overrides: a dict of dotted keys and values (``{"aero.stall.r10": 0.3,
-            "simulation.method": "bdf"}``; numbers keep all their digits) or "key=value" texts.
+            "simulation.method": "bdf"}``; numbers keep all their digits, strings are TOML
+            strings) or "key=value" texts, taken as --set takes them.
 
     Raises:
         ValueError: the case cannot be used as given; the message is the command line's, naming

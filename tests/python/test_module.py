@@ -73,24 +73,26 @@ def test_linear_takes_a_speed_range_as_a_pair_or_as_text(cli):
     assert sf.linear(case, speed_range_m_s="5:60").to_dict() == expected
 
 
-def test_overrides_are_the_command_lines_set(cli):
-    expected = cli.json("linear", LCO, "--set", "structure.cantilever.torsion_frequency_rad_s=140.5",
-                        "--set", "aero.lag.model=jones")
-    overrides = {"structure.cantilever.torsion_frequency_rad_s": 140.5, "aero.lag.model": "jones"}
+def test_overrides_are_the_command_lines_set(cli, tmp_path):
+    csv = tmp_path / "history.csv"
+    expected = cli.json("simulate", LCO, "--set", "structure.cantilever.torsion_frequency_rad_s=140.5",
+                        "--set", "simulation.method=bdf", "--out", str(csv))
+    overrides = {"structure.cantilever.torsion_frequency_rad_s": 140.5, "simulation.method": "bdf"}
     from_dict = sf.load_case(LCO, overrides)
-    assert sf.linear(from_dict).to_dict() == expected
-    assert from_dict.overrides == ("structure.cantilever.torsion_frequency_rad_s=140.5", "aero.lag.model=jones")
+    assert from_dict.overrides == ("structure.cantilever.torsion_frequency_rad_s=140.5",
+                                   'simulation.method="bdf"')
     base = sf.load_case(LCO)
-    assert sf.linear(base.with_(**overrides)).to_dict() == expected
-    assert sf.linear(base.with_(overrides)).to_dict() == expected
+    for case in (from_dict, base.with_(**overrides), base.with_(overrides),
+                 base.with_(["structure.cantilever.torsion_frequency_rad_s=140.5", "simulation.method=bdf"])):
+        assert without_timing(sf.simulate(case).to_dict()) == without_timing(expected)
     assert base.overrides == () and base.path == LCO  # with_ leaves the case as it was
 
 
-@pytest.mark.parametrize("overrides", [{"aero.stall.r100": 0.3}, {"flow.density_kg_m3": -1.0},
-                                       {"simulation.method": "euler"}])
-def test_a_bad_override_raises_value_error_with_the_command_lines_message(cli, overrides):
+@pytest.mark.parametrize("overrides, text", [({"aero.stall.r100": 0.3}, "aero.stall.r100=0.3"),
+                                             ({"flow.density_kg_m3": -1.0}, "flow.density_kg_m3=-1.0"),
+                                             ({"simulation.method": "euler"}, 'simulation.method="euler"')])
+def test_a_bad_override_raises_value_error_with_the_command_lines_message(cli, overrides, text):
     (key, value), = overrides.items()
-    text = f"{key}={value}"
     code, message = cli.error("linear", LCO, "--set", text)
     assert code == 2
     with pytest.raises(ValueError) as raised:
@@ -112,12 +114,14 @@ def test_a_missing_case_file_raises_value_error_with_the_command_lines_message(c
     ({"speed_m_s": -1.0}, ["--speed", "-1"]),
     ({"speed_m_s": 12.0, "duration_s": 0.0}, ["--speed", "12", "--duration", "0"]),
     ({"speed_m_s": 12.0, "integrator": "euler"}, ["--speed", "12", "--integrator", "euler"]),
-    ({"speed_m_s": 12.0, "duration_s": 1e9}, ["--speed", "12", "--duration", "1e9"]),
+    ({"speed_m_s": 12.0, "duration_s": 100.0}, ["--speed", "12", "--duration", "100"]),
 ])
 def test_a_bad_simulate_argument_raises_value_error_with_the_command_lines_message(cli, arguments, flags):
-    code, message = cli.error("simulate", LCO, *flags)
+    # With max_step_s = 1e-6 s, 100 s needs 1e8 steps: refused before the run (check_run).
+    few_steps = "simulation.max_step_s=1e-06"
+    code, message = cli.error("simulate", LCO, "--set", few_steps, *flags)
     with pytest.raises(ValueError) as raised:
-        sf.simulate(sf.load_case(LCO), **arguments)
+        sf.simulate(sf.load_case(LCO, [few_steps]), **arguments)
     # CLI11 itself refuses a name outside --integrator's list, in its own words; the module's
     # check is the library's (parse_integrator), which the command line never reaches.
     if "integrator" not in arguments:

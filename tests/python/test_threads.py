@@ -8,13 +8,13 @@ import time
 import stallflutter as sf
 from conftest import case_path
 
-# A run of about a second (the stall-flutter cycle for 20 s of simulated time, not stopped once
+# A run of about half a second (the stall-flutter cycle for 60 s of simulated time, not stopped once
 # it settles): long against the threads' start-up, and two fit the test's time.
 CASE = sf.load_case(case_path("stall-flutter-lco.toml"))
 
 
 def one_run() -> None:
-    sf.simulate(CASE, 12.0, duration_s=20.0, no_early_stop=True, history=False)
+    sf.simulate(CASE, 12.0, duration_s=60.0, no_early_stop=True, history=False)
 
 
 def elapsed(work) -> float:
