@@ -264,7 +264,9 @@ def simulate(case: Case, speed_m_s: Optional[float] = None, *, duration_s: Optio
         no_early_stop: run the whole duration even once the motion has decayed or settled.
         allow_unstable_aero: run an ONERA set whose stall oscillator is not damped by itself.
         integrator: "cvode" (SUNDIALS CVODE, the reference), "dopri5" or "fehlberg78".
-        history: record the time history (``SimulationResult.history``).
+        history: record the time history (``SimulationResult.history``): the run of
+            ``simulate --out``; False: the run without it (the integrator then does not stop at
+            the output times, so its counts and last digits differ a little).
 
     Returns:
         SimulationResult: the JSON fields as attributes, ``history`` as numpy arrays.
