@@ -81,6 +81,49 @@ BifurcationMethod parse_method(const std::string& text) {
   throw UsageError(fmt::format("--method {}: unknown method (expected td, hb or both)", text));
 }
 
+}  // namespace
+
+BifurcationStudyOptions sweep_options(const SweepRequest& r) {
+  const Range range = parse_range("--speeds", r.speeds);
+  check_speed_count("--speeds", r.speeds, range.count, r.max_speeds);
+  BifurcationStudyOptions options;
+  options.method = parse_method(r.method);
+  options.simulation.integrator = parse_integrator(r.integrator);
+  if (r.root_angles_deg) options.root_angles_deg = parse_root_angles(*r.root_angles_deg);
+  if (r.threads && *r.threads < 1) throw UsageError(fmt::format("--threads {}: must be an integer >= 1", *r.threads));
+  check_harmonics(r.harmonics);
+  if (r.descending && !r.continue_runs) {
+    throw UsageError("--descending: only with --continue (independent runs do not depend on their order)");
+  }
+  options.speed_min_m_s = range.from;
+  options.speed_max_m_s = range.to;
+  options.speed_count = range.count;
+  options.harmonics = r.harmonics;
+  options.descending = r.descending;
+  options.simulation.record_history = false;
+  options.simulation.allow_unstable_aero = r.allow_unstable_aero;
+  options.sweep.threads = r.threads ? *r.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  options.sweep.continue_from_previous = r.continue_runs;
+  options.sweep.max_speeds = static_cast<std::size_t>(r.max_speeds);
+  return options;
+}
+
+SweepReport run_sweep(const Case& c, BifurcationStudyOptions options) {
+  // The case's run options, with the request's integrator and flags.
+  SimulationOptions simulation = c.simulation;
+  simulation.integrator = options.simulation.integrator;
+  simulation.record_history = options.simulation.record_history;
+  simulation.allow_unstable_aero = options.simulation.allow_unstable_aero;
+  options.simulation = simulation;
+  options.disturbance = c.disturbance;
+  options.sweep.max_step_s = c.max_step_s;
+  BifurcationStudy study = c.strip ? strip_sweep_study(c.model, *c.strip, options) : run_bifurcation_study(c.model, options);
+  if (study.termination == BifurcationTermination::kInvalidOptions) throw UsageError(study.message);
+  return make_sweep_report(case_title(c), options, std::move(study));
+}
+
+namespace {
+
 // ------------------------------------------------------------------------------------------
 // Progress
 
@@ -137,48 +180,27 @@ class SweepProgress {
 // The command
 
 int run_sweep_command(const SweepArguments& a) {
-  const Range range = *a.speeds.get();  // a required option
-  check_speed_count(a.speeds.flag, a.speeds.text, range.count, a.max_speeds);
-  BifurcationStudyOptions options;
-  options.method = parse_method(a.method);
-  options.simulation.integrator = parse_integrator(a.integrator);
-  if (a.root_angles_option->count() > 0) options.root_angles_deg = parse_root_angles(a.root_angles);
-  if (a.threads_option->count() > 0 && a.threads < 1) {
-    throw UsageError(fmt::format("--threads {}: must be an integer >= 1", a.threads));
-  }
-  check_harmonics(a.harmonics);
-  if (a.descending && !a.continue_runs) {
-    throw UsageError("--descending: only with --continue (independent runs do not depend on their order)");
-  }
+  SweepRequest request;
+  request.speeds = a.speeds.text;
+  if (a.root_angles_option->count() > 0) request.root_angles_deg = a.root_angles;
+  request.method = a.method;
+  request.integrator = a.integrator;
+  if (a.threads_option->count() > 0) request.threads = a.threads;
+  request.continue_runs = a.continue_runs;
+  request.descending = a.descending;
+  request.harmonics = a.harmonics;
+  request.allow_unstable_aero = a.allow_unstable_aero;
+  request.max_speeds = a.max_speeds;
+  BifurcationStudyOptions options = sweep_options(request);
   const Case c = a.input.load();
   check_outputs({{"CASE", a.input.path}}, {a.out.named(), {"--plot", a.plot}});
   if (!a.plot.empty()) check_plot_target("--plot", a.plot);
 
-  options.speed_min_m_s = range.from;
-  options.speed_max_m_s = range.to;
-  options.speed_count = range.count;
-  options.harmonics = a.harmonics;
-  options.descending = a.descending;
-  const IntegratorKind integrator = options.simulation.integrator;
-  options.simulation = c.simulation;
-  options.simulation.integrator = integrator;
-  options.simulation.record_history = false;
-  options.simulation.allow_unstable_aero = a.allow_unstable_aero;
-  options.disturbance = c.disturbance;
-  options.sweep.threads = a.threads_option->count() > 0
-                              ? a.threads
-                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  options.sweep.continue_from_previous = a.continue_runs;
-  options.sweep.max_step_s = c.max_step_s;
-  options.sweep.max_speeds = static_cast<std::size_t>(a.max_speeds);
-
   SweepProgress progress;
   options.sweep.progress = progress.callback();
   options.stage = progress.stage(a.harmonics);
-  BifurcationStudy study = c.strip ? strip_sweep_study(c.model, *c.strip, options) : run_bifurcation_study(c.model, options);
+  const SweepReport result = run_sweep(c, std::move(options));
   progress.clear();
-  if (study.termination == BifurcationTermination::kInvalidOptions) throw UsageError(study.message);
-  const SweepReport result = make_sweep_report(case_title(c), options, std::move(study));
 
   const std::string failed = sweep_failures(result);
   const bool any_result = std::any_of(result.rows.begin(), result.rows.end(),

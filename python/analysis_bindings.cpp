@@ -1,4 +1,4 @@
-// simulate and linear from Python: the commands' runs (apps/), their JSON (apps/json_output.hpp)
+// simulate, linear and sweep from Python: the commands' runs (apps/), their JSON (apps/json_output.hpp)
 // as text for the package to parse, the history as numpy arrays. The GIL is released around
 // the library's solves only.
 #include <fmt/format.h>
@@ -22,6 +22,8 @@
 #include "simulation/time_simulation.hpp"
 #include "stability/floquet.hpp"
 #include "strip_simulate.hpp"
+#include "sweep_command.hpp"
+#include "sweep_output.hpp"
 
 namespace py = pybind11;
 
@@ -136,6 +138,19 @@ std::string linear_case(const LoadedCase& loaded, const std::optional<std::strin
   return linear_stability_json(analysis).dump(2);
 }
 
+/// `sweep`: the command's request and run (apps/sweep_command.hpp); its --json text. Failed runs
+/// are SolverFailure with the command's message, as its exit code 3.
+std::string sweep_case(const LoadedCase& loaded, const SweepRequest& request) {
+  BifurcationStudyOptions options = sweep_options(request);
+  SweepReport report;
+  {
+    py::gil_scoped_release release;
+    report = run_sweep(loaded.value, std::move(options));
+  }
+  if (const std::string failed = sweep_failures(report); !failed.empty()) throw SolverFailure(failed);
+  return sweep_json(report).dump(2);
+}
+
 }  // namespace
 
 void bind_analyses(py::module_& m) {
@@ -144,6 +159,28 @@ void bind_analyses(py::module_& m) {
         "The simulate command's run: (its --json text, {history column: float64 array}).");
   m.def("linear", &linear_case, py::arg("case"), py::arg("speed_range"),
         "The linear command's analysis: its --json text.");
+  m.def(
+      "sweep",
+      [](const LoadedCase& c, std::string speeds, std::optional<std::string> root_angles_deg, std::string method,
+         std::string integrator, std::optional<int> threads, bool continue_runs, bool descending, int harmonics,
+         bool allow_unstable_aero, int max_speeds) {
+        SweepRequest r;
+        r.speeds = std::move(speeds);
+        r.root_angles_deg = std::move(root_angles_deg);
+        r.method = std::move(method);
+        r.integrator = std::move(integrator);
+        r.threads = threads;
+        r.continue_runs = continue_runs;
+        r.descending = descending;
+        r.harmonics = harmonics;
+        r.allow_unstable_aero = allow_unstable_aero;
+        r.max_speeds = max_speeds;
+        return sweep_case(c, r);
+      },
+      py::arg("case"), py::arg("speeds"), py::arg("root_angles_deg"), py::arg("method"), py::arg("integrator"),
+      py::arg("threads"), py::arg("continue_runs"), py::arg("descending"), py::arg("harmonics"),
+      py::arg("allow_unstable_aero"), py::arg("max_speeds"),
+      "The sweep command's study, its options as the command line's texts and values: its --json text.");
 }
 
 }  // namespace stallflutter::python

@@ -24,7 +24,7 @@ struct LoadedCase {
 /// a solver failure (SolverFailure) the Python class given to _core._set_solver_error.
 void bind_case(pybind11::module_& m);
 
-/// _core.simulate and _core.linear.
+/// _core.simulate, _core.linear and _core.sweep.
 void bind_analyses(pybind11::module_& m);
 
 }  // namespace stallflutter::python

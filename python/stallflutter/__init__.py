@@ -22,7 +22,8 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Tuple, Union
 
 from . import _core
 
-__all__ = ["Case", "LinearResult", "Result", "SimulationResult", "SolverError", "linear", "load_case", "simulate"]
+__all__ = ["Case", "LinearResult", "Result", "SimulationResult", "SolverError", "SweepResult", "linear", "load_case",
+           "simulate", "sweep"]
 
 
 class SolverError(RuntimeError):
@@ -302,3 +303,91 @@ def linear(case: Case, *, speed_range_m_s: Union[Tuple[float, float], str, None]
         low, high = speed_range_m_s
         speed_range_m_s = f"{float(low)!r}:{float(high)!r}"
     return LinearResult(_json.loads(_core.linear(case._loaded, speed_range_m_s)))
+
+
+class SweepResult(Result):
+    """What ``sweep`` returns: the fields of ``stallflutter sweep --json`` as attributes, and
+    ``columns``.
+
+    Attributes:
+        linear_flutter_speed_m_s: the linear flutter speed (m/s; None: none in the range).
+        divergence_speed_m_s: the static divergence speed (m/s; None: no divergence).
+        stall_onset_speed_m_s: per root angle ("8" for 8 deg), the stall-onset speed (m/s).
+        rows: one dict per time-domain run and branch point, per root angle: root_angle_deg (deg),
+            speed_m_s (m/s), method ("td" or "hb"), outcome, frequency_hz (Hz), alpha_mean_deg,
+            alpha_amplitude_deg (deg), q2_amplitude, stable, beyond_divergence,
+            mean_alpha_past_limit (None where they do not apply).
+        hb_branches: per root angle, the HB-N branch's summary (harmonics, start_speed_m_s, start,
+            points, onset_speed_m_s, fold speeds, ...), or None with method "td".
+
+    columns: the rows as one numpy array per key: float64 for the numbers (NaN where None),
+        a bool-or-None object array for the flags, str arrays for method and outcome.
+    """
+
+    __slots__ = ("columns",)
+
+    def __init__(self, fields: Dict[str, Any]) -> None:
+        super().__init__(fields)
+        object.__setattr__(self, "columns", _columns(fields["rows"]))
+
+
+def _columns(rows: list) -> Dict[str, Any]:
+    """The rows as arrays, one per key (numbers float64 with NaN for None)."""
+    import numpy  # noqa: PLC0415 (as the history's arrays)
+
+    if not rows:
+        return {}
+    columns = {}
+    for key in rows[0]:
+        values = [row[key] for row in rows]
+        if all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in values):
+            columns[key] = numpy.array([numpy.nan if v is None else v for v in values], dtype=numpy.float64)
+        elif all(isinstance(v, str) for v in values):
+            columns[key] = numpy.array(values, dtype=str)
+        else:
+            columns[key] = numpy.array(values, dtype=object)
+    return columns
+
+
+def sweep(case: Case, speeds_m_s: Union[Tuple[float, float, int], str], *,
+          root_angles_deg: Union[Iterable[float], str, None] = None, method: str = "td",
+          integrator: str = "fehlberg78", threads: Optional[int] = None, continue_runs: bool = False,
+          descending: bool = False, harmonics: int = 8, allow_unstable_aero: bool = False,
+          max_speeds: int = 100000) -> SweepResult:
+    """The wing over a range of airspeeds (and root angles): time-domain runs in parallel, each
+    limit cycle with its Floquet stability, and/or the HB-N limit-cycle branch continued in
+    airspeed: the ``sweep`` command (docs/commands.md), its keywords its options.
+
+    Args:
+        case: from load_case (two-mode or strip theory).
+        speeds_m_s: (A, B, N): N speeds from A to B m/s (0 < A <= B), or the "A:B:N" text
+            (``--speeds``).
+        root_angles_deg: root angles (deg, each in (-90, 90)), or their "a,b" text
+            (``--root-angles-deg``); default the case's geometry.root_angle_deg.
+        method: "td" (time-domain runs), "hb" (the HB-N branch) or "both".
+        integrator: "fehlberg78" (the sweep's default), "dopri5" or "cvode".
+        threads: worker threads of the time-domain runs (>= 1; default the hardware's). The
+            results do not depend on it.
+        continue_runs: each run from the previous run's end state (``--continue``, sequential).
+        descending: with continue_runs, from B down to A.
+        harmonics: N of HB-N (1 to 64).
+        allow_unstable_aero: run an ONERA set whose stall oscillator is not damped by itself.
+        max_speeds: bound on N (the runs held in memory).
+
+    Returns:
+        SweepResult: the JSON fields as attributes, ``columns`` the rows as arrays.
+
+    Raises:
+        ValueError: a bad argument, with the command line's message (naming its option).
+        SolverError: a time-domain run failed (the command's exit code 3; its message groups
+            the failures by reason).
+    """
+    if not isinstance(speeds_m_s, str):
+        low, high, count = speeds_m_s
+        speeds_m_s = f"{float(low)!r}:{float(high)!r}:{int(count)}"
+    if root_angles_deg is not None and not isinstance(root_angles_deg, str):
+        root_angles_deg = ",".join(repr(float(a)) for a in root_angles_deg)
+    text = _core.sweep(case._loaded, speeds_m_s, root_angles_deg, str(method), str(integrator),
+                       None if threads is None else int(threads), bool(continue_runs), bool(descending),
+                       int(harmonics), bool(allow_unstable_aero), int(max_speeds))
+    return SweepResult(_json.loads(text))

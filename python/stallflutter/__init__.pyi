@@ -104,3 +104,22 @@ def simulate(case: Case, speed_m_s: Optional[float] = None, *, duration_s: Optio
 
 def linear(case: Case, *, speed_range_m_s: Union[Tuple[float, float], str, None] = None) -> LinearResult:
     """Linear flutter (m/s, Hz), divergence and stall-onset speeds (m/s): the linear command."""
+
+class SweepResult(Result):
+    linear_flutter_speed_m_s: Optional[float]
+    """m/s"""
+    divergence_speed_m_s: Optional[float]
+    """m/s"""
+    stall_onset_speed_m_s: Dict[str, Optional[float]]
+    """m/s, per root angle"""
+    rows: list
+    hb_branches: Optional[Dict[str, Any]]
+    columns: Dict[str, numpy.ndarray]
+    """The rows as arrays: speed_m_s (m/s), frequency_hz (Hz), alpha_mean_deg (deg), ..."""
+
+def sweep(case: Case, speeds_m_s: Union[Tuple[float, float, int], str], *,
+          root_angles_deg: Union[Iterable[float], str, None] = None, method: str = "td",
+          integrator: str = "fehlberg78", threads: Optional[int] = None, continue_runs: bool = False,
+          descending: bool = False, harmonics: int = 8, allow_unstable_aero: bool = False,
+          max_speeds: int = 100000) -> SweepResult:
+    """The sweep command over speeds_m_s (m/s) and root_angles_deg (deg)."""

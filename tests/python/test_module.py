@@ -148,7 +148,7 @@ def test_a_failed_run_raises_solver_error_with_the_command_lines_message(cli):
 
 
 def test_every_function_and_result_field_is_documented_with_its_units(cli):
-    for function in (sf.load_case, sf.simulate, sf.linear, sf.Case.with_):
+    for function in (sf.load_case, sf.simulate, sf.linear, sf.sweep, sf.Case.with_):
         assert inspect.getdoc(function)
     for name in ("speed_m_s", "duration_s", "(m/s", "(s,"):
         assert name in sf.simulate.__doc__
@@ -160,5 +160,43 @@ def test_every_function_and_result_field_is_documented_with_its_units(cli):
         assert key in sf.SimulationResult.__doc__, key
     for key in cli.json("linear", STRIP):
         assert key in sf.LinearResult.__doc__, key
+    sweep = cli.json("sweep", LCO, "--speeds", "8:17:2", "--method", "both")
+    for key in list(sweep) + list(sweep["rows"][0]):
+        assert key in sf.SweepResult.__doc__, key
+    assert "m/s" in sf.sweep.__doc__ and "deg" in sf.sweep.__doc__
     for column in sf.simulate(sf.load_case(LCO), 8.0, duration_s=0.01).history:
         assert column in sf.SimulationResult.__doc__, column
+
+
+def test_sweep_gives_the_command_lines_json_fields_and_its_rows_as_arrays(cli):
+    expected = cli.json("sweep", LCO, "--speeds", "8:17:6", "--method", "both", "--root-angles-deg", "7,8",
+                        "--threads", "2")
+    result = sf.sweep(sf.load_case(LCO), (8, 17, 6), method="both", root_angles_deg=[7, 8], threads=2)
+    assert result.to_dict() == expected
+    assert sf.sweep(sf.load_case(LCO), "8:17:6", method="both", root_angles_deg="7,8").to_dict() == expected
+    rows = expected["rows"]
+    assert {row["method"] for row in rows} == {"td", "hb"}  # both methods' rows are in the arrays
+    np.testing.assert_array_equal(result.columns["speed_m_s"], [row["speed_m_s"] for row in rows])
+    np.testing.assert_array_equal(result.columns["frequency_hz"],
+                                  [np.nan if row["frequency_hz"] is None else row["frequency_hz"] for row in rows])
+    assert list(result.columns["outcome"]) == [row["outcome"] for row in rows]
+    assert list(result.columns["stable"]) == [row["stable"] for row in rows]
+
+
+def test_sweep_runs_a_strip_theory_case_as_the_command_does(cli):
+    expected = cli.json("sweep", STRIP, "--speeds", "8:14:3", "--threads", "2")
+    assert sf.sweep(sf.load_case(STRIP), (8, 14, 3), threads=2).to_dict() == expected
+
+
+@pytest.mark.parametrize("arguments, flags", [
+    ({"speeds_m_s": "17:8:3"}, ["--speeds", "17:8:3"]),
+    ({"speeds_m_s": (8, 17, 3), "descending": True}, ["--speeds", "8:17:3", "--descending"]),
+    ({"speeds_m_s": (8, 17, 3), "root_angles_deg": "8,x"}, ["--speeds", "8:17:3", "--root-angles-deg", "8,x"]),
+    ({"speeds_m_s": (8, 17, 3), "harmonics": 65}, ["--speeds", "8:17:3", "--harmonics", "65"]),
+])
+def test_a_bad_sweep_argument_raises_value_error_with_the_command_lines_message(cli, arguments, flags):
+    code, message = cli.error("sweep", LCO, *flags)
+    assert code == 2
+    with pytest.raises(ValueError) as raised:
+        sf.sweep(sf.load_case(LCO), **arguments)
+    assert str(raised.value) == message
