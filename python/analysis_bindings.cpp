@@ -14,13 +14,13 @@
 #include <utility>
 #include <vector>
 
-#include "analysis_commands.hpp"
 #include "bindings.hpp"
 #include "command_support.hpp"
 #include "json_output.hpp"
 #include "output_files.hpp"
 #include "simulation/time_simulation.hpp"
 #include "stability/floquet.hpp"
+#include "studies/linear_analysis.hpp"
 #include "strip_simulate.hpp"
 #include "sweep_command.hpp"
 #include "sweep_output.hpp"
@@ -126,14 +126,22 @@ py::tuple simulate_case(const LoadedCase& loaded, std::optional<double> speed_m_
   return py::make_tuple(json, history_arrays(summary.history));
 }
 
-/// `linear`: the --speed-range text as the command parses it (default linear_default_range).
+/// `linear`: the command's analysis (studies/linear_analysis.hpp) on the --speed-range text as
+/// the command parses it (default default_linear_analysis_options' range), checked as it is.
 std::string linear_case(const LoadedCase& loaded, const std::optional<std::string>& speed_range) {
   const Case& c = loaded.value;
-  const Interval range = speed_range ? parse_interval("--speed-range", *speed_range) : linear_default_range(c);
+  LinearAnalysisOptions options = default_linear_analysis_options(c.model, c.strip != nullptr);
+  if (speed_range) {
+    const Interval range = parse_interval("--speed-range", *speed_range);
+    options.speed_low_m_s = range.low;
+    options.speed_high_m_s = range.high;
+  }
+  const double low = options.speed_low_m_s, high = options.speed_high_m_s;
+  check_speeds(c, fmt::format("--speed-range {}:{}", low, high), {low, high});
   LinearAnalysis analysis;
   {
     py::gil_scoped_release release;
-    analysis = linear_analysis(c, range);
+    analysis = c.strip ? analyse_linear(c.model, *c.strip, options) : analyse_linear(c.model, options);
   }
   return linear_stability_json(analysis).dump(2);
 }
