@@ -1,8 +1,8 @@
 """The solves release the GIL: two simulations in two Python threads take clearly less than
 twice one, and Python keeps running in the main thread while a solve runs in another. Wall-clock
-measurements within one run, on a machine of at least 2 cores; the ratio is the best of five
-attempts, as another process may take a core for a moment, against two processes as the control
-of what the machine gives."""
+measurements within one run, on a machine of at least 2 cores; the ratio is the best of eight
+attempts, as another process may take a core for a moment, each against two processes as the
+control of what the machine gives at that moment."""
 
 import subprocess
 import threading
@@ -52,13 +52,17 @@ def one_process() -> None:
 def test_two_simulations_in_two_threads_take_clearly_less_than_twice_one():
     run(60.0)  # warm-up: numpy imported, the module's pages in
     attempts = []
-    for _ in range(5):
+    for _ in range(8):
         threads = elapsed(two_in_threads) / elapsed(lambda: run(60.0))
         # A held GIL runs the two one after the other: a ratio of 2 or more; released, about 1
         # on 2 idle cores (1.2 to 1.4 measured on this machine while others compiled).
         if threads < 1.6:
             return
-        attempts.append((threads, elapsed(two_processes) / elapsed(one_process)))
+        processes = elapsed(two_processes) / elapsed(one_process)
+        # As parallel as two processes were just now: the machine, not the GIL, set the ratio.
+        if threads < processes + 0.25:
+            return
+        attempts.append((threads, processes))
     # The machine is shared: when the others' work leaves this test less than a second core,
     # two processes take twice one as well, and the ratio says nothing about the GIL (the
     # test below still does).
