@@ -12,3 +12,17 @@ target_link_libraries(stallflutter_cli PUBLIC stallflutter_core tomlplusplus::to
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 add_executable(stallflutter main.cpp)
 target_link_libraries(stallflutter PRIVATE stallflutter_cli)
+# MPI (Open MPI from Debian): `mpirun -n R stallflutter study ...` across ranks (apps/study_mpi.cpp,
+# the one file that includes mpi.h); without it the study runs on threads alone.
+# FindMPI's C component needs the C language (the compiler is only asked about MPI's flags).
+include(CheckLanguage)
+check_language(C)
+if(CMAKE_C_COMPILER)
+  enable_language(C)
+  find_package(MPI COMPONENTS C)
+endif()
+if(MPI_C_FOUND)
+  set_source_files_properties(study_mpi.cpp PROPERTIES COMPILE_DEFINITIONS
+    "STALLFLUTTER_HAVE_MPI;OMPI_SKIP_MPICXX;MPICH_SKIP_MPICXX")  # the C API from C++: no C++ bindings
+  target_link_libraries(stallflutter_cli PRIVATE MPI::MPI_C)
+endif()

@@ -21,6 +21,7 @@
 #include "json_output.hpp"
 #include "output_files.hpp"
 #include "study_file.hpp"
+#include "study_mpi.hpp"
 #include "studies/sample_statistics.hpp"
 
 namespace stallflutter {
@@ -172,7 +173,9 @@ std::string summary_text(const nlohmann::ordered_json& j) {
   return s;
 }
 
-int run_study(const StudyArguments& a) {
+// The study on this process's threads, or under MPI as rank 0 (`mpi` active): the same file
+// logic either way, only the samples' scheduler differs.
+int run_study_here(const StudyArguments& a, StudyMpi& mpi) {
   const StudyDefinition study = load_study(a.path);
   const fs::path out = a.out.empty() ? fs::path(a.path).replace_extension(".samples.csv") : fs::path(a.out);
   const fs::path part = fs::path(out.string() + ".part");
@@ -200,6 +203,7 @@ int run_study(const StudyArguments& a) {
     options.sampling = study.sampling;
     options.analyses = study.analyses;
     options.threads = a.threads;
+    if (mpi.active()) options.scheduler = mpi.coordinator(study.hash, a.threads);
     const UncertaintyStudyResult r = run_uncertainty_study(
         options, study.distributions(), study_case_builder(study), [&done](long i) { return done.contains(i); },
         [&file](const StudySample& s) { file << row_line(s) << std::flush; });
@@ -216,6 +220,21 @@ int run_study(const StudyArguments& a) {
   return kExitOk;
 }
 
+// Under mpirun (apps/study_mpi.hpp): rank 0 runs the study and hands the samples out, the other
+// ranks are its workers; an error on any rank is printed by rank 0, then every rank is aborted.
+int run_study(const StudyArguments& a) {
+  StudyMpi mpi;  // initialises MPI only when an MPI launcher started this process
+  if (!mpi.active()) return run_study_here(a, mpi);
+  if (mpi.rank() > 0) return mpi.run_worker(a.path, a.threads);
+  const int code = run_reporting_failures([&] {
+    const int c = run_study_here(a, mpi);
+    mpi.finish();
+    return c;
+  });
+  if (code != kExitOk) mpi.abort(code);
+  return code;
+}
+
 }  // namespace
 
 Command add_study(CLI::App& app) {
@@ -228,7 +247,8 @@ Command add_study(CLI::App& app) {
   cmd->add_option("STUDY", args->path, "The study file (docs/studies.md)")->required()->type_name("STUDY.toml");
   add_output_option(*cmd, "--out", args->out, "The samples' CSV (default: STUDY.samples.csv beside the study file)",
                     "FILE.csv");
-  cmd->add_option("--threads", args->threads, "Worker threads (0: the hardware's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->threads,
+                  "Worker threads (0: the hardware's); under mpirun, per rank (0: 1), rank 0's included")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--resume", args->resume, "Go on from FILE.csv.part, the samples an interrupted run wrote");
   cmd->add_flag("--json", args->json, "Print the summary as one JSON object");
   return {cmd, [args] { return run_study(*args); }};

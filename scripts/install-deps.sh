@@ -3,7 +3,8 @@
 # does nothing when they are present.
 set -euo pipefail
 packages=(g++ cmake make pkg-config libsundials-dev libeigen3-dev libfmt-dev libtomlplusplus-dev
-          libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libboost-dev gnuplot-nox)
+          libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libboost-dev gnuplot-nox
+          libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

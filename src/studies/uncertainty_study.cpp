@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <map>
-#include <mutex>
 
 #include "numerics/option_checks.hpp"
 #include "numerics/parallel_indices.hpp"
@@ -127,34 +126,31 @@ UncertaintyStudyResult run_uncertainty_study(const UncertaintyStudyOptions& opti
     if (!skip || !skip(i)) todo.push_back(i);
   }
   // Completed samples wait here until every earlier one has been handed back.
-  std::mutex mutex;
-  std::map<std::size_t, StudySample> waiting;
+  std::map<long, StudySample> waiting;
   std::size_t next_to_emit = 0;
   bool stopped = false;
-  for_each_index_in_parallel(
-      todo.size(), worker_count(options.threads, todo.size()),
-      [&](std::size_t k) {
-        StudySample s = evaluate_study_sample(todo[k], design, inputs, build, options.analyses);
-        const std::lock_guard lock(mutex);
-        waiting.emplace(k, std::move(s));
-      },
-      [&](std::size_t) {
-        while (true) {
-          std::unique_lock lock(mutex);
-          const auto it = waiting.find(next_to_emit);
-          if (it == waiting.end()) return;
-          StudySample s = std::move(it->second);
-          waiting.erase(it);
-          lock.unlock();
-          emit(s);
-          ++next_to_emit;
-          ++result.samples_run;
-        }
-      },
-      [&] {
-        stopped = stopped || (options.stop && options.stop());
-        return stopped;
-      });
+  const auto completed = [&](StudySample s) {
+    waiting.emplace(s.index, std::move(s));
+    for (auto it = waiting.begin(); next_to_emit < todo.size() && it != waiting.end() && it->first == todo[next_to_emit];
+         it = waiting.begin()) {
+      const StudySample ready = std::move(it->second);
+      waiting.erase(it);
+      emit(ready);
+      ++next_to_emit;
+      ++result.samples_run;
+    }
+    stopped = stopped || (options.stop && options.stop());
+    return !stopped;
+  };
+  const auto evaluate = [&](long i) { return evaluate_study_sample(i, design, inputs, build, options.analyses); };
+  if (options.scheduler) {
+    options.scheduler(todo, evaluate, completed);
+  } else {
+    std::vector<StudySample> finished(todo.size());
+    for_each_index_in_parallel(
+        todo.size(), worker_count(options.threads, todo.size()), [&](std::size_t k) { finished[k] = evaluate(todo[k]); },
+        [&](std::size_t k) { completed(std::move(finished[k])); }, [&] { return stopped; });
+  }
   if (stopped) {
     // The samples that finished after an unfinished earlier one are not handed back: the file
     // stays a prefix of the study (in index order), which --resume completes.

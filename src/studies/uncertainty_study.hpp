@@ -52,11 +52,27 @@ struct StudyAnalyses {
 /// alpha_amplitude_deg_at_U, frequency_hz_at_U (and stable_at_U), U as "{:g}".
 std::vector<std::string> study_output_names(const StudyAnalyses& analyses);
 
+struct StudySample;
+
+/// Where the samples run, when not on this process's threads (the command line's MPI driver,
+/// apps/study_mpi.hpp): runs evaluate(i) (evaluate_study_sample on the study's design; safe to
+/// call from any thread) for each of `indices`, anywhere, in any order, and hands each sample
+/// to `completed` on the calling thread. Once completed has returned false, it starts no
+/// further sample and returns when those under way have been handed back. An exception it
+/// throws stops the study and is rethrown by run_uncertainty_study.
+using StudySampleScheduler =
+    std::function<void(const std::vector<long>& indices, const std::function<StudySample(long)>& evaluate,
+                       const std::function<bool(StudySample)>& completed)>;
+
 struct UncertaintyStudyOptions {
   SamplingOptions sampling;
   StudyAnalyses analyses;
-  /// Workers (samples run in parallel, each on one thread); 0: the hardware's.
+  /// Workers (samples run in parallel, each on one thread); 0: the hardware's. Not used when a
+  /// scheduler is given.
   int threads = 0;
+  /// Empty (default): the samples run on `threads` threads of this process
+  /// (numerics/parallel_indices.hpp). The samples and their order are the same either way.
+  StudySampleScheduler scheduler;
   /// Called on the calling thread after each sample; true stops the study (the samples under
   /// way finish and are handed back): a signal handler's flag.
   std::function<bool()> stop;
