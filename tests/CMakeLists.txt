@@ -7,4 +7,6 @@ target_link_libraries(stallflutter_tests PRIVATE stallflutter_core stallflutter_
 target_compile_definitions(stallflutter_tests PRIVATE
   STALLFLUTTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   STALLFLUTTER_CLI_PATH="$<TARGET_FILE:stallflutter>")
-gtest_discover_tests(stallflutter_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(stallflutter_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-StudyMpiTest.*")
+# The mpirun tests (tests/study_mpi_test.cpp), label mpi: ctest -L mpi runs them alone.
+gtest_discover_tests(stallflutter_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "StudyMpiTest.*" PROPERTIES LABELS mpi)
