@@ -160,14 +160,17 @@ bool study_built_with_mpi() { return true; }
 
 namespace {
 
-// Messages: a worker asks (kRequest: its thread count and the study hash), returns a sample
+// Messages: a worker asks (kRequest: how many indices it wants, its threads + 1 so that the
+// next one is at hand when a sample finishes, and the study hash), returns a sample
 // (kResult, which asks for one more index) or reports its failure (kError: exit code and
 // text); rank 0 answers every kRequest and kResult with one kAssign (0 or more indices).
 enum Tag : int { kRequest = 1, kResult = 2, kError = 3, kAssign = 4 };
 
-// How long the main threads sleep when nothing happened: MPI's blocking calls spin, which on a
-// machine with as many ranks as cores would take a core from the samples.
-constexpr std::chrono::microseconds kIdleWait{200};
+// How long the main threads wait for a local sample to finish before they look for messages
+// again: MPI's blocking calls spin, which on a machine with as many ranks as cores would take a
+// core from the samples. A finished local sample wakes them at once; a message waits up to
+// this, which costs no worker time since every worker holds one index more than its threads.
+constexpr std::chrono::microseconds kIdleWait{1000};
 
 struct Message {
   int source = 0;
@@ -326,7 +329,7 @@ struct StudyMpi::State {
     }
     std::vector<long> given;
     if (m.tag == kRequest && !asked[w]) {
-      const auto slots = u.get<std::int32_t>();
+      const auto wanted = u.get<std::int32_t>();
       const std::string worker_hash = u.text();
       if (!u.ok || worker_hash != hash) {
         throw UsageError(fmt::format("rank {} read another study (hash {}, rank 0's {}): every rank must see the same "
@@ -334,7 +337,7 @@ struct StudyMpi::State {
                                      m.source, worker_hash, hash));
       }
       asked[w] = true;
-      for (int k = 0; k < slots; ++k) {
+      for (int k = 0; k < wanted; ++k) {
         if (const std::optional<long> i = take()) given.push_back(*i);
       }
     } else if (m.tag == kResult && holding[w] > 0) {
@@ -390,7 +393,7 @@ int StudyMpi::run_worker(const std::string& study_path, int threads) {
     const int slots = threads > 0 ? threads : 1;
     LocalSlots local(slots, [&](long i) { return evaluate_study_sample(i, design, inputs, build, study.analyses); });
     std::string request;
-    put<std::int32_t>(request, slots);
+    put<std::int32_t>(request, slots + 1);
     put_text(request, study.hash);
     send(0, kRequest, request);
     int awaiting = 1;  // answers due from rank 0

@@ -5,13 +5,14 @@
 /// and the summary (the threads path's file logic, apps/study_command.cpp) and hands the
 /// samples out through run_uncertainty_study's scheduler hook; ranks 1..R-1 are workers that
 /// ask rank 0 for the next sample index whenever one of their threads is idle (dynamic load
-/// balancing: samples differ in cost), evaluate it with evaluate_study_sample and send the
+/// balancing: samples differ in cost; a worker holds one index more than its threads, the next
+/// one at hand), evaluate it with evaluate_study_sample and send the
 /// StudySample back. The samples are the same doubles wherever they run, so the file is the
 /// same, byte for byte, as one process with one thread.
 ///
 /// --threads N under MPI: N evaluating threads on every rank, rank 0 included (its main thread
-/// coordinates besides, waking every 0.2 ms at most); 0 (the default) means 1 per rank, since
-/// mpirun places one rank per core.
+/// coordinates besides, looking for messages every millisecond); 0 (the default) means 1 per
+/// rank, since mpirun places one rank per core.
 ///
 /// MPI is initialised only when an MPI launcher started the process (its environment:
 /// OMPI_COMM_WORLD_SIZE for Open MPI's mpirun, PMIX_RANK or PMI_RANK for srun and other
