@@ -215,7 +215,7 @@ class LocalSlots {
   // Threads with nothing to do.
   [[nodiscard]] int idle() const {
     const std::lock_guard lock(mutex_);
-    return static_cast<int>(pool_.size() - queued_.size()) - running_;
+    return static_cast<int>(pool_.size()) - static_cast<int>(queued_.size()) - running_;
   }
   // Submitted and not yet taken back.
   [[nodiscard]] std::size_t unfinished() const {
