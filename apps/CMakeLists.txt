@@ -26,3 +26,4 @@ if(MPI_C_FOUND)
     "STALLFLUTTER_HAVE_MPI;OMPI_SKIP_MPICXX;MPICH_SKIP_MPICXX")  # the C API from C++: no C++ bindings
   target_link_libraries(stallflutter_cli PRIVATE MPI::MPI_C)
 endif()
+install(TARGETS stallflutter RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
