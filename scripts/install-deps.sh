@@ -5,6 +5,7 @@
 set -euo pipefail
 packages=(g++ cmake make pkg-config libsundials-dev libeigen3-dev libfmt-dev libtomlplusplus-dev
           libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libboost-dev gnuplot-nox
+          libopenmpi-dev openmpi-bin
           pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
