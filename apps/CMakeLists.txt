@@ -15,9 +15,11 @@ target_link_libraries(stallflutter PRIVATE stallflutter_cli)
 # MPI (Open MPI from Debian): `mpirun -n R stallflutter study ...` across ranks (apps/study_mpi.cpp,
 # the one file that includes mpi.h); without it the study runs on threads alone.
 # FindMPI's C component needs the C language (the compiler is only asked about MPI's flags).
+# Not under sanitizers: LeakSanitizer reports Open MPI's own allocations at exit (the MPI tests
+# then skip, saying so).
 include(CheckLanguage)
 check_language(C)
-if(CMAKE_C_COMPILER)
+if(CMAKE_C_COMPILER AND NOT STALLFLUTTER_SANITIZE)
   enable_language(C)
   find_package(MPI COMPONENTS C)
 endif()

@@ -88,7 +88,7 @@ class StudyMpiTest : public stallflutter::testing::CliRunnerTest {
 
   void SetUp() override {
     CliRunnerTest::SetUp();
-    if (!study_built_with_mpi()) GTEST_SKIP() << "stallflutter was built without MPI (libopenmpi-dev not found)";
+    if (!study_built_with_mpi()) GTEST_SKIP() << "stallflutter was built without MPI (libopenmpi-dev not found, or a sanitizer build)";
     if (std::system("command -v mpirun >/dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun is not on the PATH";
   }
 
