@@ -116,7 +116,11 @@ double rank_correlation(const std::vector<double>& x, const std::vector<double>&
 }
 
 double first_order_sobol_index(const std::vector<double>& x, const std::vector<double>& y, bool random_design) {
-  const auto [fx, fy] = finite_pairs(x, y);
+  // Named references, not a structured binding: a lambda below captures fx (clang refuses to
+  // capture a binding before C++20's P1091 is implemented).
+  const auto pairs = finite_pairs(x, y);
+  const std::vector<double>& fx = pairs.first;
+  const std::vector<double>& fy = pairs.second;
   const std::size_t n = fx.size();
   if (n < 8) return NAN;
   std::vector<std::size_t> order(n);
