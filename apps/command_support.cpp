@@ -205,6 +205,26 @@ bool same_file(const std::string& a, const std::string& b) {
   return std::filesystem::path(a).lexically_normal() == std::filesystem::path(b).lexically_normal();
 }
 
+SimulationOptions simulate_options(const Case& c, double speed_m_s, std::optional<double> duration_s,
+                                   bool no_early_stop, bool allow_unstable_aero, const std::string& integrator,
+                                   bool record_history) {
+  SimulationOptions options = simulation_options_at(c, speed_m_s);
+  if (duration_s) options.duration_s = *duration_s;
+  options.early_stop = !no_early_stop;
+  options.allow_unstable_aero = allow_unstable_aero;
+  options.integrator = parse_integrator(integrator);
+  options.record_history = record_history;
+  return options;
+}
+
+void refuse_failed_run(const SimulationSummary& summary) {
+  if (summary.outcome != Outcome::kFailed) return;
+  throw SolverFailure("simulation failed: " + summary.termination +
+                      (summary.step_limit ? " (the bound on the work of one run; raise it with --set "
+                                            "simulation.max_steps=N)"
+                                          : ""));
+}
+
 IntegratorKind parse_integrator(const std::string& name) {
   for (const IntegratorKind kind : {IntegratorKind::kCvode, IntegratorKind::kDopri5, IntegratorKind::kFehlberg78}) {
     if (name == to_string(kind)) return kind;

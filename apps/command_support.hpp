@@ -143,6 +143,16 @@ IntegratorKind parse_integrator(const std::string& name);
 void check_run_or_refuse(const Case& c, double speed_m_s, bool speed_from_flag, bool duration_from_flag,
                          const SimulationOptions& options);
 
+/// `simulate`'s run options at `speed_m_s`: the case's (simulation_options_at) with --duration,
+/// --no-early-stop, --allow-unstable-aero, --integrator and whether the history is recorded.
+SimulationOptions simulate_options(const Case& c, double speed_m_s, std::optional<double> duration_s,
+                                   bool no_early_stop, bool allow_unstable_aero, const std::string& integrator,
+                                   bool record_history);
+
+/// Throws SolverFailure ("simulation failed: ...", exit 3) for a run that failed, saying how to
+/// raise the bound on its work where that stopped it; returns for every other outcome.
+void refuse_failed_run(const SimulationSummary& summary);
+
 /// The default bound on the speeds of `sweep` and `static` (--max-speeds).
 inline constexpr int kDefaultMaxSpeeds = 100000;
 

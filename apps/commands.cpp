@@ -76,12 +76,9 @@ int run_simulate(const SimulateArguments& a) {
   }
   if (!a.plot.empty()) check_plot_target("--plot", a.plot);
 
-  SimulationOptions options = simulation_options_at(c, speed);
-  if (duration) options.duration_s = *duration;
-  options.early_stop = !a.no_early_stop;
-  options.allow_unstable_aero = a.allow_unstable_aero;
-  options.integrator = parse_integrator(a.integrator);
-  options.record_history = !a.out.empty() || !a.plot.empty();  // the plot draws the history
+  // The plot draws the history too.
+  SimulationOptions options = simulate_options(c, speed, duration, a.no_early_stop, a.allow_unstable_aero,
+                                               a.integrator, !a.out.empty() || !a.plot.empty());
   const StationsRequest stations = parse_stations_at(a.stations_out, a.stations_at, options.duration_s);
   if (c.strip) return run_strip_simulate(c, speed, options, a.out, a.plot, stations, a.json);
   check_run_or_refuse(c, speed, a.speed.given(), duration.has_value(), options);
@@ -91,12 +88,7 @@ int run_simulate(const SimulateArguments& a) {
   progress.clear();
 
   // Every outcome but "failed" is a result, diverged included; a failure leaves no file.
-  if (summary.outcome == Outcome::kFailed) {
-    throw SolverFailure("simulation failed: " + summary.termination +
-                        (summary.step_limit ? " (the bound on the work of one run; raise it with --set "
-                                              "simulation.max_steps=N)"
-                                            : ""));
-  }
+  refuse_failed_run(summary);
   // The plot first: if gnuplot fails, no CSV is left behind either.
   if (!a.plot.empty()) {
     plot_time_history(a.plot, summary.history,

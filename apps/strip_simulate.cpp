@@ -153,12 +153,7 @@ int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions&
   const StripRun run = simulate_strip_case(c, speed_m_s, run_options, strip_options);
   progress.clear();
   const SimulationSummary& summary = run.summary;
-  if (summary.outcome == Outcome::kFailed) {
-    throw SolverFailure("simulation failed: " + summary.termination +
-                        (summary.step_limit ? " (the bound on the work of one run; raise it with --set "
-                                              "simulation.max_steps=N)"
-                                            : ""));
-  }
+  refuse_failed_run(summary);
   // Checked before anything is written: a refused request leaves no file.
   if (stations.settled_cycle && summary.outcome != Outcome::kLimitCycle) {
     throw SolverFailure(fmt::format("--stations-at cycle: the run ended {} ({}), not in a settled limit cycle; use "

@@ -74,16 +74,6 @@ std::optional<double> positive_or_refuse(const std::optional<double>& value, std
   return value;
 }
 
-/// The command line's message for a run that failed; SolverFailure (SolverError in Python).
-void refuse_failed_run(const SimulationSummary& summary) {
-  if (summary.outcome != Outcome::kFailed) return;
-  std::string message = "simulation failed: " + summary.termination;
-  if (summary.step_limit) {
-    message += " (the bound on the work of one run; raise it with --set simulation.max_steps=N)";
-  }
-  throw SolverFailure(message);
-}
-
 /// `simulate`: the run and its options as the command makes them (apps/commands.cpp), the
 /// result as (its --json text, its history arrays).
 py::tuple simulate_case(const LoadedCase& loaded, std::optional<double> speed_m_s, std::optional<double> duration_s,
@@ -93,12 +83,8 @@ py::tuple simulate_case(const LoadedCase& loaded, std::optional<double> speed_m_
   duration_s = positive_or_refuse(duration_s, "--duration", "s");
   const double speed = speed_m_s ? *speed_m_s : run_speed(c, PositiveOption{"--speed", "m/s"});
 
-  SimulationOptions options = simulation_options_at(c, speed);
-  if (duration_s) options.duration_s = *duration_s;
-  options.early_stop = !no_early_stop;
-  options.allow_unstable_aero = allow_unstable_aero;
-  options.integrator = parse_integrator(integrator);
-  options.record_history = history;
+  SimulationOptions options =
+      simulate_options(c, speed, duration_s, no_early_stop, allow_unstable_aero, integrator, history);
 
   std::string json;
   SimulationSummary summary;

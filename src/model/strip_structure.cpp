@@ -254,8 +254,7 @@ StripStructure uniform_strip_structure(const StructuralModel& model, double semi
   s.xi = Eigen::VectorXd::LinSpaced(stations, 0.5 / stations, 1.0 - 0.5 / stations);
   s.weights = Eigen::VectorXd::Constant(stations, 1.0 / stations);
   s.elastic_axis_a_h = Eigen::VectorXd::Constant(stations, model.elastic_axis_a_h);
-  s.chord_ratio = Eigen::VectorXd::Ones(stations);
-  s.semi_chord_m = semi_chord_m;
+  s.semi_chord_m = semi_chord_m;  // one chord: chord_ratio stays empty (all 1)
   return s;
 }
 
