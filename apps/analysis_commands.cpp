@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
 #include "simulation/time_simulation.hpp"
 #include "json_output.hpp"
@@ -154,7 +155,7 @@ int finish_single(const HbArguments& a, const Hb1Result& result) {
   if (a.json) {
     print_json(harmonic_balance_json(result));
   } else {
-    std::cout << result.FullReport();
+    command_output() << result.FullReport();
   }
   return kExitOk;
 }
@@ -175,7 +176,7 @@ int finish_sweep(const HbArguments& a, const Range& range, const std::vector<Hb1
     for (const Hb1Result& r : results) array.push_back(harmonic_balance_json(r));
     print_json(array);
   } else {
-    std::cout << sweep_table(amplitudes, results);
+    command_output() << sweep_table(amplitudes, results);
   }
   if (const std::string failures = sweep_failures(amplitudes, results); !failures.empty()) {
     throw SolverFailure(failures);
@@ -340,7 +341,7 @@ int run_linear(const LinearArguments& a) {
   if (a.json) {
     print_json(linear_stability_json(analysis));
   } else {
-    std::cout << linear_report(analysis, *range);
+    command_output() << linear_report(analysis, *range);
   }
   return kExitOk;  // no flutter point in the range is an answer too
 }

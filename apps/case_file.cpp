@@ -1,6 +1,7 @@
 #include "case_file.hpp"
 
 #include "case_table.hpp"
+#include "command_context.hpp"
 #include "csv_text.hpp"
 #include "modal_file.hpp"
 #include "model/cantilever_structure.hpp"
@@ -919,15 +920,9 @@ PolarTable parse_polar_table(std::istream& in, const std::string& name) {
 namespace {
 
 // The case file parsed, with the overrides applied in order (not yet checked).
-CaseReader read_with_overrides(const std::string& path, const std::vector<std::string>& set_overrides) {
-  std::ifstream in;
-  if (const auto why = open_input(path, in)) {
-    throw CaseError(fmt::format("cannot open case file '{}': {}", path, *why));
-  }
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad())
-    throw CaseError(fmt::format("cannot read case file '{}': {}", path, std::strerror(errno)));
-
+/// The case text `text` as if read from the file `path`, with the overrides applied.
+CaseReader read_text_with_overrides(const std::string& text, const std::string& path,
+                                    const std::vector<std::string>& set_overrides) {
   toml::table root;
   try {
     root = toml::parse(std::string_view(text), std::string_view(path));
@@ -941,19 +936,39 @@ CaseReader read_with_overrides(const std::string& path, const std::vector<std::s
   return reader;
 }
 
-}  // namespace
+CaseReader read_with_overrides(const std::string& path, const std::vector<std::string>& set_overrides) {
+  std::ifstream in;
+  if (const auto why = open_input(path, in)) {
+    throw CaseError(fmt::format("cannot open case file '{}': {}", path, *why));
+  }
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad())
+    throw CaseError(fmt::format("cannot read case file '{}': {}", path, std::strerror(errno)));
+  return read_text_with_overrides(text, path, set_overrides);
+}
 
-Case load_case(const std::string& path, const std::vector<std::string>& set_overrides) {
-  const CaseReader reader = read_with_overrides(path, set_overrides);
+Case case_of(const CaseReader& reader, const std::string& path) {
   reader.check_unknown_keys();
   Draft draft = reader.read();
   draft.c.source_path = path;
   return std::move(draft.c);
 }
 
+}  // namespace
+
+Case load_case(const std::string& path, const std::vector<std::string>& set_overrides) {
+  return case_of(read_with_overrides(path, set_overrides), path);
+}
+
+Case load_case_text(const std::string& text, const std::string& source_path,
+                    const std::vector<std::string>& set_overrides) {
+  return case_of(read_text_with_overrides(text, source_path, set_overrides), source_path);
+}
+
 SimulationOptions simulation_options_at(const Case& c, double speed_m_s) {
   SimulationOptions options = c.simulation;
   options.cvode.max_step = c.max_step_s * speed_m_s / c.model.semi_chord_m();  // tau = U t / b
+  options.stop = command_stop();  // a command run from Python stops on Ctrl-C
   return options;
 }
 
@@ -965,6 +980,11 @@ std::vector<std::string> known_keys() {
 
 toml::table case_table(const std::string& path, const std::vector<std::string>& set_overrides) {
   return read_with_overrides(path, set_overrides).merged();
+}
+
+toml::table case_table_text(const std::string& text, const std::string& source_path,
+                            const std::vector<std::string>& set_overrides) {
+  return read_text_with_overrides(text, source_path, set_overrides).merged();
 }
 
 }  // namespace stallflutter

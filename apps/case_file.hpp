@@ -49,6 +49,12 @@ struct Case {
 /// result. Throws CaseError.
 Case load_case(const std::string& path, const std::vector<std::string>& set_overrides = {});
 
+/// The case whose file text is `text`, read as if from the file `source_path` (named in the
+/// messages; relative file keys are from its folder): load_case without the file (a case built
+/// in Python). Throws CaseError.
+Case load_case_text(const std::string& text, const std::string& source_path,
+                    const std::vector<std::string>& set_overrides = {});
+
 /// The case's simulation options for a run at `speed_m_s` (> 0), with max_step_s converted to
 /// the integrator's tau.
 SimulationOptions simulation_options_at(const Case& c, double speed_m_s);

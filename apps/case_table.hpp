@@ -20,4 +20,8 @@ bool is_bare_key(std::string_view s);
 /// schema (load the case first for that). Throws CaseError as load_case does.
 toml::table case_table(const std::string& path, const std::vector<std::string>& set_overrides = {});
 
+/// The same for the case text `text` read as if from `source_path` (load_case_text's case).
+toml::table case_table_text(const std::string& text, const std::string& source_path,
+                            const std::vector<std::string>& set_overrides = {});
+
 }  // namespace stallflutter

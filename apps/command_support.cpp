@@ -1,5 +1,7 @@
 #include "command_support.hpp"
 
+#include "command_context.hpp"
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -105,6 +107,13 @@ int run_reporting_failures(const std::function<int()>& command) {
   } catch (const std::exception& e) {
     return report(fmt::format("internal error: {}", e.what()), kExitInternalError);
   }
+}
+
+Case CaseInput::load() const {
+  if (const CommandContext* context = current_command_context(); context != nullptr && context->case_override != nullptr) {
+    return *context->case_override;
+  }
+  return load_case(path, overrides);
 }
 
 void CaseInput::add_to(CLI::App& command) {
@@ -322,6 +331,8 @@ void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<Named
 ProgressLine::ProgressLine() : enabled_(::isatty(::fileno(stderr)) != 0) {}
 
 std::function<void(double, double)> ProgressLine::callback() {
+  // A command run from Python reports to the module's callback, not to the terminal.
+  if (const CommandContext* context = current_command_context(); context != nullptr) return context->progress;
   if (!enabled_) return {};
   return [this](double t_s, double duration_s) { show(t_s, duration_s); };
 }

@@ -50,7 +50,9 @@ struct CaseInput {
   std::vector<std::string> overrides;
 
   void add_to(CLI::App& command);
-  [[nodiscard]] Case load() const { return load_case(path, overrides); }
+  /// The case file read with the overrides, or the command context's case_override when it has
+  /// one (apps/command_context.hpp: a case the Python module already holds).
+  [[nodiscard]] Case load() const;
 };
 
 /// A numeric option without a default: empty unless given. Must be finite, and > 0 if

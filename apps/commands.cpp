@@ -16,6 +16,7 @@
 
 #include "analysis_commands.hpp"
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "command_support.hpp"
 #include "crosscheck_command.hpp"
 #include "identification_commands.hpp"
@@ -102,10 +103,10 @@ int run_simulate(const SimulateArguments& a) {
   std::optional<FloquetResult> stability;
   if (summary.outcome == Outcome::kLimitCycle) stability = floquet_multipliers(c.model, speed, summary.cycle);
   if (a.json) {
-    std::cout << simulation_json(summary, stability ? &*stability : nullptr).dump(2) << '\n';
+    command_output() << simulation_json(summary, stability ? &*stability : nullptr).dump(2) << '\n';
   } else {
-    std::cout << summary.FullReport();
-    if (stability) std::cout << stability_line(*stability) << '\n';
+    command_output() << summary.FullReport();
+    if (stability) command_output() << stability_line(*stability) << '\n';
   }
   return kExitOk;
 }
@@ -199,22 +200,44 @@ std::string parse_error_text(const CLI::Error& e) {
                      text.substr(prefix.size(), eq - prefix.size()), value, INT_MIN, INT_MAX);
 }
 
-}  // namespace
-
-int run_command_line(int argc, char** argv) {
-  CLI::App app{"stallflutter: nonlinear stall-flutter analysis of a wing with ONERA dynamic stall",
-               "stallflutter"};
+/// The command line's parser with every subcommand; `app` is stallflutter's.
+std::vector<Command> add_subcommands(CLI::App& app) {
   // Before the subcommands are added: they copy it.
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
     return fmt::format("error: {}\nRun with --help for more information.\n", parse_error_text(e));
   });
   app.set_version_flag("--version", std::string("stallflutter ") + STALLFLUTTER_VERSION);
   app.require_subcommand(1);
+  return {add_simulate(app), add_hb(app),      add_linear(app),  add_static(app),
+          add_crosscheck(app), add_sweep(app), add_loop(app),    add_fourier(app),
+          add_fit(app),       add_modes(app),  add_study(app)};
+}
 
-  const std::vector<Command> commands = {add_simulate(app), add_hb(app), add_linear(app),
-                                         add_static(app), add_crosscheck(app), add_sweep(app),
-                                         add_loop(app), add_fourier(app), add_fit(app), add_modes(app),
-                                         add_study(app)};
+constexpr const char* kProgramDescription =
+    "stallflutter: nonlinear stall-flutter analysis of a wing with ONERA dynamic stall";
+
+}  // namespace
+
+int run_subcommand(const std::vector<std::string>& arguments) {
+  CLI::App app{kProgramDescription, "stallflutter"};
+  const std::vector<Command> commands = add_subcommands(app);
+  std::vector<std::string> reversed(arguments.rbegin(), arguments.rend());  // CLI11 takes them so
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return kExitOk;  // --help, --version
+    throw UsageError(parse_error_text(e));
+  }
+  for (const Command& command : commands) {
+    if (command.parser->parsed()) return command.run();
+  }
+  throw UsageError(arguments.empty() ? std::string("no subcommand given")
+                                     : fmt::format("unknown subcommand '{}'", arguments.front()));
+}
+
+int run_command_line(int argc, char** argv) {
+  CLI::App app{kProgramDescription, "stallflutter"};
+  const std::vector<Command> commands = add_subcommands(app);
 
   if (const std::string unknown = unknown_subcommand(app, argc, argv); !unknown.empty()) {
     std::cerr << "error: " << unknown << "\nRun with --help for more information.\n";

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "studies/crosscheck.hpp"
 #include "studies/strip_harmonic.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
@@ -328,7 +329,7 @@ int report_strip_crosscheck(const CrosscheckArguments& a, const Case& c, const S
   if (a.json) {
     print_json(strip_crosscheck_json(result));
   } else {
-    std::cout << strip_crosscheck_report(result, a.harmonics);
+    command_output() << strip_crosscheck_report(result, a.harmonics);
   }
   return kExitOk;
 }
@@ -366,7 +367,7 @@ int run_crosscheck_command(const CrosscheckArguments& a) {
   if (a.json) {
     print_json(crosscheck_json(result, messages));
   } else {
-    std::cout << crosscheck_report(result, messages, a.harmonics);
+    command_output() << crosscheck_report(result, messages, a.harmonics);
   }
   return kExitOk;
 }

@@ -17,6 +17,7 @@
 
 #include "case_file.hpp"
 #include "case_writer.hpp"
+#include "command_context.hpp"
 #include "command_support.hpp"
 #include "fit_loops.hpp"
 #include "fit_output.hpp"
@@ -205,17 +206,17 @@ int run_fit(const FitArguments& a) {
   if (a.json) {
     print_json(fit_json(s, prepared, simulate_check, simulate_dc_max));
   } else {
-    std::cout << s.FullReport();
+    command_output() << s.FullReport();
     for (const PreparedLoop& p : prepared) {
-      std::cout << fmt::format("  {}: motion {}; phase from {}\n", p.file.name, p.motion_source, p.phase_source);
+      command_output() << fmt::format("  {}: motion {}; phase from {}\n", p.file.name, p.motion_source, p.phase_source);
     }
     if (s.converged()) {
-      std::cout << fmt::format("\nsimulate          the fitted set is {}admissible over |dCz| <= {:.4g} (the case's "
+      command_output() << fmt::format("\nsimulate          the fitted set is {}admissible over |dCz| <= {:.4g} (the case's "
                                "alpha limit){}\n",
                                simulate_check.empty() ? "" : "not ", simulate_dc_max,
                                simulate_check.empty() ? "" : ": simulate refuses it unless --allow-unstable-aero");
-      if (a.out.given()) std::cout << fmt::format("Written           {}\n", a.out.path);
-      if (a.loops_out.given()) std::cout << fmt::format("Written           {}\n", a.loops_out.path);
+      if (a.out.given()) command_output() << fmt::format("Written           {}\n", a.out.path);
+      if (a.loops_out.given()) command_output() << fmt::format("Written           {}\n", a.loops_out.path);
     }
   }
   if (!s.converged()) {

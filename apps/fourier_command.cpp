@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "json_output.hpp"
 #include "identification/loop_fourier.hpp"
 #include "identification/loop_physics.hpp"
@@ -112,11 +113,11 @@ int run_fourier(const FourierArguments& a) {
     how = fmt::format("alpha, alpha = {:.6g} + {:.6g} sin(phi) deg ({}), upstroke from the lowest to the highest alpha",
                       alpha0, alphav, mean ? "given" : "estimated from alpha's range");
   }
-  std::cout << fmt::format("Loop      {}: {} rows; phase from {}\n", loop.name, n, how);
-  std::cout << fmt::format("{:<10} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}\n", "column", "c0", "s1", "c1", "s2", "c2",
+  command_output() << fmt::format("Loop      {}: {} rows; phase from {}\n", loop.name, n, how);
+  command_output() << fmt::format("{:<10} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}\n", "column", "c0", "s1", "c1", "s2", "c2",
                            "rms beyond");
   for (const auto& [name, h] : results) {
-    std::cout << fmt::format("{:<10} {:>13.6g} {:>13.6g} {:>13.6g} {:>13.6g} {:>13.6g} {:>13.4g}\n", name, h.c0, h.s1,
+    command_output() << fmt::format("{:<10} {:>13.6g} {:>13.6g} {:>13.6g} {:>13.6g} {:>13.6g} {:>13.4g}\n", name, h.c0, h.s1,
                              h.c1, h.s2, h.c2, h.rms_residual);
   }
   return kExitOk;

@@ -1,4 +1,5 @@
 #include "json_output.hpp"
+#include "command_context.hpp"
 #include "numerics/angles.hpp"
 
 #include <cmath>
@@ -171,7 +172,7 @@ ordered_json finite_or_null(double value) { return value_if(std::isfinite(value)
 
 ordered_json json_value(const std::optional<double>& value) { return value_if(value.has_value(), value.value_or(0.0)); }
 
-void print_json(const ordered_json& j) { std::cout << j.dump(2) << '\n'; }
+void print_json(const ordered_json& j) { command_output() << j.dump(2) << '\n'; }
 
 ordered_json static_equilibrium_json(const StaticEquilibrium& e) {
   auto if_found = [&e](auto v) { return value_if(e.found(), v); };

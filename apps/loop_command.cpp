@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "identification/loop_fourier.hpp"
 #include "identification/loop_physics.hpp"
 #include "identification/onera_fit.hpp"
@@ -199,18 +200,18 @@ int run_loop(const LoopArguments& a) {
 
 
   const HarmonicsFit hl = fit_loop_harmonics(phase, cl), hm = fit_loop_harmonics(phase, cm);
-  std::cout << fmt::format("Loop              {}: pitch {} + {} sin(phi) deg about {} c{}, k = {}\n", c.source_path,
+  command_output() << fmt::format("Loop              {}: pitch {} + {} sin(phi) deg about {} c{}, k = {}\n", c.source_path,
                            *mean, amplitude, a.pitch_axis,
                            a.plunge_amplitude != 0.0
                                ? fmt::format(", plunge {} b sin(phi + {} deg)", a.plunge_amplitude, a.plunge_phase_deg)
                                : std::string(),
                            k);
-  std::cout << fmt::format("Angle of attack   {:.6g} to {:.6g} deg (mean {:.6g}, amplitude {:.6g})\n", lo * kDegPerRad,
+  command_output() << fmt::format("Angle of attack   {:.6g} to {:.6g} deg (mean {:.6g}, amplitude {:.6g})\n", lo * kDegPerRad,
                            hi * kDegPerRad, alpha.mean * kDegPerRad, alpha.amplitude() * kDegPerRad);
-  std::cout << (report ? fmt::format("Samples           {}, uniform in phase (report model)\n", a.samples)
+  command_output() << (report ? fmt::format("Samples           {}, uniform in phase (report model)\n", a.samples)
                        : fmt::format("Samples           {} of cycle {}, uniform in phase\n", a.samples, a.cycles));
-  std::cout << fmt::format("Stall deviation   |dC| up to {:.6g} over the loop\n", dc_max);
-  std::cout << fmt::format("Settled           {}\n", settled);
+  command_output() << fmt::format("Stall deviation   |dC| up to {:.6g} over the loop\n", dc_max);
+  command_output() << fmt::format("Settled           {}\n", settled);
   auto range = [](const std::vector<double>& v) {
     return fmt::format("{:.6g} to {:.6g}", *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
   };
@@ -218,9 +219,9 @@ int run_loop(const LoopArguments& a) {
     const LoopHarmonics& h = f.harmonics;
     return fmt::format("c0 {:.6g}, s1 {:.6g}, c1 {:.6g}, s2 {:.6g}, c2 {:.6g}", h.c0, h.s1, h.c1, h.s2, h.c2);
   };
-  std::cout << fmt::format("CL                {}; {}\n", range(cl), line(hl));
-  std::cout << fmt::format("CM                {}; {}\n", range(cm), line(hm));
-  std::cout << fmt::format("Written           {}\n", a.out.path);
+  command_output() << fmt::format("CL                {}; {}\n", range(cl), line(hl));
+  command_output() << fmt::format("CM                {}; {}\n", range(cm), line(hm));
+  command_output() << fmt::format("Written           {}\n", a.out.path);
   return kExitOk;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "command_context.hpp"
 #include "json_output.hpp"
 #include "modal_file.hpp"
 #include "model/cantilever_structure.hpp"
@@ -184,7 +185,7 @@ int run_modes(const ModesArguments& a) {
   if (a.json) {
     print_json(modes_json(printed));
   } else {
-    std::cout << modes_table(printed);
+    command_output() << modes_table(printed);
   }
   return kExitOk;
 }

@@ -9,6 +9,7 @@
 
 #include "analysis_commands.hpp"
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "json_output.hpp"
 #include "model/aeroelastic_system.hpp"
 #include "model/static_equilibrium.hpp"
@@ -92,7 +93,7 @@ int run_static(const StaticArguments& a) {
   if (a.json) {
     print_json(static_sweep_json(sweep));
   } else {
-    std::cout << static_table(sweep);
+    command_output() << static_table(sweep);
   }
   return kExitOk;  // a speed without an equilibrium is a result (found = 0), not a failure
 }

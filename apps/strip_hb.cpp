@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "command_context.hpp"
 #include "json_output.hpp"
 #include "strip_simulate.hpp"
 #include "studies/strip_harmonic.hpp"
@@ -83,8 +84,8 @@ int run_strip_hb(const Case& c, const StripHbRequest& request, const FileOption&
   if (request.json) {
     print_json(strip_hb_json(result, structure.xi, climb.run.summary.cycle.frequency_hz));
   } else {
-    std::cout << result.FullReport();
-    std::cout << fmt::format("Time domain       frequency {:.8g} Hz (the starting cycle)\n", climb.run.summary.cycle.frequency_hz);
+    command_output() << result.FullReport();
+    command_output() << fmt::format("Time domain       frequency {:.8g} Hz (the starting cycle)\n", climb.run.summary.cycle.frequency_hz);
   }
   return kExitOk;
 }

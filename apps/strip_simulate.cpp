@@ -8,6 +8,7 @@
 #include <iterator>
 #include <ostream>
 
+#include "command_context.hpp"
 #include "command_support.hpp"
 #include "csv_text.hpp"
 #include "json_output.hpp"
@@ -69,32 +70,45 @@ void write_strip_stations_csv(std::ostream& out, const StripRun& run, bool at_en
   for (const StripSnapshot& snap : run.snapshots) write(snap.t_s, snap.stations);
 }
 
-void write_strip_history_csv(std::ostream& out, const StripRun& run) {
-  const std::size_t n = static_cast<std::size_t>(run.modes), size = run.summary.history.empty()
-                                                                          ? 0
-                                                                          : run.summary.history_states.size() /
-                                                                                run.summary.history.size();
-  out << kHistoryCsvHeader;
-  for (std::size_t k = 3; k <= n; ++k) out << ",q" << k;
-  for (std::size_t k = 3; k <= n; ++k) out << ",q" << k << "_rate_per_s";
-  out << ",alpha_tip_deg,alpha_monitor_deg\n";
-  std::string line;
+std::vector<std::string> strip_history_extra_names(const StripRun& run) {
+  std::vector<std::string> names;
+  for (int k = 3; k <= run.modes; ++k) names.push_back(fmt::format("q{}", k));
+  for (int k = 3; k <= run.modes; ++k) names.push_back(fmt::format("q{}_rate_per_s", k));
+  names.emplace_back("alpha_tip_deg");
+  names.emplace_back("alpha_monitor_deg");
+  return names;
+}
+
+void strip_history_extra_values(const StripRun& run, std::size_t row, std::vector<double>& values) {
+  const std::vector<HistoryRow>& history = run.summary.history;
+  const std::size_t n = static_cast<std::size_t>(run.modes);
+  const std::size_t size = run.summary.history_states.size() / history.size();
+  const HistoryRow& h = history[row];
+  const double* y = run.summary.history_states.data() + row * size;
   auto z = [](double v) { return v + 0.0; };  // no "-0"
+  values.clear();
+  for (std::size_t k = 2; k < n; ++k) values.push_back(z(y[k]));
+  // Rates per second: dq/dt = dq/dtau / (b / U); the first row (tau = 0) takes the ratio of the second.
+  const double s_per_tau = h.tau > 0.0 ? h.t_s / h.tau : 0.0;
+  const double per_tau = s_per_tau > 0.0 ? s_per_tau : history.size() > 1 ? history[1].t_s / history[1].tau : 1.0;
+  for (std::size_t k = 2; k < n; ++k) values.push_back(z(y[n + k] / per_tau));
+  const double* alpha = run.station_alpha_deg.data() + row * static_cast<std::size_t>(run.stations);
+  values.push_back(z(alpha[run.tip_station]));
+  values.push_back(z(alpha[run.monitor_station]));
+}
+
+void write_strip_history_csv(std::ostream& out, const StripRun& run) {
+  out << kHistoryCsvHeader;
+  for (const std::string& name : strip_history_extra_names(run)) out << ',' << name;
+  out << '\n';
+  std::string line;
+  std::vector<double> extra;
   for (std::size_t r = 0; r < run.summary.history.size(); ++r) {
-    const HistoryRow& h = run.summary.history[r];
-    const double* y = run.summary.history_states.data() + r * size;
-    const double s_per_tau = h.tau > 0.0 ? h.t_s / h.tau : 0.0;
     line.clear();
-    append_history_fields(line, h);
-    for (std::size_t k = 2; k < n; ++k) fmt::format_to(std::back_inserter(line), ",{:.12g}", z(y[k]));
-    // Rates per second: dq/dt = dq/dtau / (b / U); the first row (tau = 0) takes the ratio of the second.
-    const double per_tau = s_per_tau > 0.0 ? s_per_tau
-                           : run.summary.history.size() > 1 ? run.summary.history[1].t_s / run.summary.history[1].tau
-                                                            : 1.0;
-    for (std::size_t k = 2; k < n; ++k) fmt::format_to(std::back_inserter(line), ",{:.12g}", z(y[n + k] / per_tau));
-    const double* alpha = run.station_alpha_deg.data() + r * run.stations;
-    fmt::format_to(std::back_inserter(line), ",{:.12g},{:.12g}\n", z(alpha[run.tip_station]),
-                   z(alpha[run.monitor_station]));
+    append_history_fields(line, run.summary.history[r]);
+    strip_history_extra_values(run, r, extra);
+    for (const double v : extra) fmt::format_to(std::back_inserter(line), ",{:.12g}", v);
+    line += '\n';
     out.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
 }
@@ -186,7 +200,7 @@ int run_strip_simulate(const Case& c, double speed_m_s, const SimulationOptions&
   s += fmt::format("Modal amplitudes  {:.6g}\n", fmt::join(a.modal, ", "));
   s += fmt::format("Alpha amplitudes  {:.6g} deg (root to tip)\n", fmt::join(a.station_alpha_deg, ", "));
   if (run.stability) s += stability_line(*run.stability) + '\n';
-  std::cout << s;
+  command_output() << s;
   return kExitOk;
 }
 

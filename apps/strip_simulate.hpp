@@ -5,6 +5,7 @@
 /// with every mode and the angle of attack at the tip and the monitor station, the JSON with
 /// per-mode and per-station amplitudes, the stability of a settled cycle.
 
+#include <cstddef>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -46,6 +47,13 @@ std::string stability_line(const FloquetResult& f);
 /// theta those of the monitor station), then q3..qn, q3_rate_per_s..qn_rate_per_s,
 /// alpha_tip_deg and alpha_monitor_deg.
 void write_strip_history_csv(std::ostream& out, const StripRun& run);
+
+/// The strip history's columns after kHistoryCsvHeader's: q3..qn, q3_rate_per_s..qn_rate_per_s
+/// (1/s), alpha_tip_deg and alpha_monitor_deg (deg).
+std::vector<std::string> strip_history_extra_names(const StripRun& run);
+
+/// Row `row` of those columns into `values` (cleared first), in their order.
+void strip_history_extra_values(const StripRun& run, std::size_t row, std::vector<double>& values);
 
 /// Half the peak-to-peak range of each mode (q1..qn) and of each station's alpha (deg) over the
 /// history rows of the last period of a settled cycle, or of the last quarter of the run

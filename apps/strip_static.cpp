@@ -7,6 +7,7 @@
 #include <ostream>
 #include <vector>
 
+#include "command_context.hpp"
 #include "csv_text.hpp"
 #include "json_output.hpp"
 #include "model/linear_stability.hpp"
@@ -119,7 +120,7 @@ int run_strip_static(const Case& c, const Range& speeds, const FileOption& out, 
                      n > 1 ? p.q[1] : 0.0, p.alpha_monitor_deg, p.alpha_monitor_deg - root * kDegPerRad,
                      p.alpha_tip_deg, p.stalled_stations, stations);
   }
-  std::cout << s;
+  command_output() << s;
   return kExitOk;
 }
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "csv_text.hpp"
 #include "json_output.hpp"
 #include "output_files.hpp"
@@ -203,6 +204,7 @@ int run_study_here(const StudyArguments& a, StudyMpi& mpi) {
     options.sampling = study.sampling;
     options.analyses = study.analyses;
     options.threads = a.threads;
+    options.stop = command_stop();  // run from Python: Ctrl-C (the samples under way finish)
     if (mpi.active()) options.scheduler = mpi.coordinator(study.hash, a.threads);
     const UncertaintyStudyResult r = run_uncertainty_study(
         options, study.distributions(), study_case_builder(study), [&done](long i) { return done.contains(i); },
@@ -215,7 +217,7 @@ int run_study_here(const StudyArguments& a, StudyMpi& mpi) {
   if (a.json) {
     print_json(summary);
   } else {
-    std::cout << summary_text(summary) << fmt::format("Written           {}\n", out.string());
+    command_output() << summary_text(summary) << fmt::format("Written           {}\n", out.string());
   }
   return kExitOk;
 }

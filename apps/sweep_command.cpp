@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "command_context.hpp"
 #include "csv_text.hpp"
 #include "json_output.hpp"
 #include "numerics/angles.hpp"
@@ -114,6 +115,7 @@ SweepReport run_sweep(const Case& c, BifurcationStudyOptions options) {
   simulation.integrator = options.simulation.integrator;
   simulation.record_history = options.simulation.record_history;
   simulation.allow_unstable_aero = options.simulation.allow_unstable_aero;
+  simulation.stop = options.simulation.stop ? options.simulation.stop : command_stop();
   options.simulation = simulation;
   options.disturbance = c.disturbance;
   options.sweep.max_step_s = c.max_step_s;
@@ -213,7 +215,7 @@ int run_sweep_command(const SweepArguments& a) {
   if (a.json) {
     print_json(sweep_json(result));
   } else {
-    std::cout << sweep_text(result);
+    command_output() << sweep_text(result);
   }
   if (!failed.empty()) throw SolverFailure(failed);
   return kExitOk;

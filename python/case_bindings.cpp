@@ -3,11 +3,14 @@
 #include <pybind11/stl.h>
 
 #include <exception>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "bindings.hpp"
 #include "case_file.hpp"
+#include "case_table.hpp"
 #include "command_support.hpp"
 #include "output_files.hpp"
 
@@ -53,6 +56,9 @@ void bind_case(py::module_& m) {
       .def_property_readonly(
           "path", [](const LoadedCase& c) { return c.value.source_path; }, "The case file, as given to load_case.")
       .def_property_readonly(
+          "text", [](const LoadedCase& c) { return c.text; },
+          "The case's TOML text when it was made from text (Case.from_dict), else None.")
+      .def_property_readonly(
           "overrides", [](const LoadedCase& c) { return c.overrides; },
           "The --set overrides it was read with, in order: \"key=value\" texts.")
       .def_property_readonly(
@@ -67,9 +73,28 @@ void bind_case(py::module_& m) {
           "Whether the case uses strip theory (aero.spanwise = \"strip\").");
 
   m.def(
+      "load_case_text",
+      [](const std::string& text, const std::string& source_path, const std::vector<std::string>& overrides) {
+        return LoadedCase{load_case_text(text, source_path, overrides), overrides, text};
+      },
+      py::arg("text"), py::arg("source_path"), py::arg("overrides"),
+      "Reads the case file text `text` as if from the file `source_path` (relative file keys from its folder) "
+      "with the --set texts `overrides` applied in order and validates it. Raises ValueError.");
+  m.def(
+      "case_toml",
+      [](const LoadedCase& c) {
+        const toml::table table = c.text ? case_table_text(*c.text, c.value.source_path, c.overrides)
+                                         : case_table(c.value.source_path, c.overrides);
+        std::ostringstream out;
+        out << table;
+        return out.str();
+      },
+      py::arg("case"),
+      "The case's file (or text) with its overrides applied, as TOML text (what Case.to_dict parses).");
+  m.def(
       "load_case",
       [](const std::string& path, const std::vector<std::string>& overrides) {
-        return LoadedCase{load_case(path, overrides), overrides};
+        return LoadedCase{load_case(path, overrides), overrides, std::nullopt};
       },
       py::arg("path"), py::arg("overrides"),
       "Reads the case file `path` with the --set texts `overrides` (\"key=value\") applied in order and "

@@ -1,10 +1,14 @@
 # Type stubs of the package stallflutter (docs/python.md), for editors and type checkers.
-from typing import Any, Dict, Iterable, KeysView, Mapping, Optional, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, KeysView, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy
 import numpy.typing
 
 Overrides = Union[Mapping[str, Any], Iterable[str], None]
+Progress = Optional[Callable[[float, float], Any]]
+"""progress(done, total): simulated seconds of the duration, or runs done of the runs."""
+Loop = Union[str, Any, Mapping[str, Any]]
+"""A loop file's path, or its columns as arrays (alpha_deg (deg), cl, optionally cm, phase_deg)."""
 
 class SolverError(RuntimeError):
     termination: str
@@ -27,7 +31,13 @@ class Case:
         """flow.speed_m_s (m/s)."""
     @property
     def strip_theory(self) -> bool: ...
+    @property
+    def text(self) -> Optional[str]:
+        """A from_dict case's TOML text; None for a case read from its file."""
     def with_(self, overrides: Overrides = None, /, **more: Any) -> Case: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    @staticmethod
+    def from_dict(table: Mapping[str, Any], overrides: Overrides = None, *, base_dir: Optional[str] = None) -> Case: ...
 
 def load_case(path: str, overrides: Overrides = None) -> Case: ...
 
@@ -79,7 +89,8 @@ class SimulationResult(Result):
     stability: Optional[Dict[str, Any]]
     history: Dict[str, numpy.typing.NDArray[numpy.float64]]
     """One array per history CSV column: t_s (s), tau, q1, q2, q1_rate_per_s, q2_rate_per_s (1/s),
-    h_m (m), theta_deg, alpha_deg (deg), cl, cm, cl2, cm2."""
+    h_m (m), theta_deg, alpha_deg (deg), cl, cm, cl2, cm2; strip cases also q3..qn, their rates
+    (1/s), alpha_tip_deg and alpha_monitor_deg (deg)."""
     def history_frame(self) -> Any: ...
 
 class LinearResult(Result):
@@ -99,7 +110,7 @@ class LinearResult(Result):
 
 def simulate(case: Case, speed_m_s: Optional[float] = None, *, duration_s: Optional[float] = None,
              no_early_stop: bool = False, allow_unstable_aero: bool = False, integrator: str = "cvode",
-             history: bool = True) -> SimulationResult:
+             history: bool = True, progress: Progress = None) -> SimulationResult:
     """Time-domain simulation at speed_m_s (m/s) for duration_s (s): the simulate command."""
 
 def linear(case: Case, *, speed_range_m_s: Union[Tuple[float, float], str, None] = None) -> LinearResult:
@@ -121,5 +132,80 @@ def sweep(case: Case, speeds_m_s: Union[Tuple[float, float, int], str], *,
           root_angles_deg: Union[Iterable[float], str, None] = None, method: str = "td",
           integrator: str = "fehlberg78", threads: Optional[int] = None, continue_runs: bool = False,
           descending: bool = False, harmonics: int = 8, allow_unstable_aero: bool = False,
-          max_speeds: int = 100000) -> SweepResult:
+          max_speeds: int = 100000, progress: Progress = None) -> SweepResult:
     """The sweep command over speeds_m_s (m/s) and root_angles_deg (deg)."""
+
+class FloquetResult(Result):
+    termination: str
+    message: str
+    ok: bool
+    stable: bool
+    method: str
+    """"krylov" or "full_monodromy"."""
+    multipliers: numpy.typing.NDArray[numpy.complex128]
+    """Decreasing modulus."""
+    trivial_multiplier: complex
+    largest_nontrivial_modulus: float
+    kink_crossings: int
+    products: int
+    rhs_evaluations: int
+    closure_error: float
+    monodromy: Optional[numpy.typing.NDArray[numpy.float64]]
+    simulation: SimulationResult
+
+def floquet(case: Case, speed_m_s: Optional[float] = None, *, method: str = "krylov",
+            duration_s: Optional[float] = None, allow_unstable_aero: bool = False, integrator: str = "cvode",
+            progress: Progress = None) -> FloquetResult:
+    """The settled cycle's Floquet multipliers at speed_m_s (m/s)."""
+
+def static(case: Case, speeds_m_s: Union[Tuple[float, float, int], str], *, max_speeds: int = 100000) -> Result:
+    """The static command over speeds_m_s (m/s)."""
+
+def columns(rows: Sequence[Mapping[str, Any]]) -> Dict[str, numpy.ndarray]: ...
+
+def hb(case: Case, *, amplitude: Optional[float] = None, amplitudes: Union[Tuple[float, float, int], str, None] = None,
+       speed_m_s: Optional[float] = None, listing_constants: bool = False, max_iterations: int = 50,
+       allow_unstable_aero: bool = False) -> Union[Result, List[Result]]:
+    """The report's HB-1: the hb command (speed_m_s in m/s)."""
+
+def hbn(case: Case, speed_m_s: Optional[float] = None, *, harmonics: int = 8, max_iterations: int = 50,
+        allow_unstable_aero: bool = False, progress: Progress = None) -> Result:
+    """HB-N at speed_m_s (m/s) from the settled cycle."""
+
+def crosscheck(case: Case, speed_m_s: Optional[float] = None, *, harmonics: int = 8,
+               allow_unstable_aero: bool = False, progress: Progress = None) -> Result:
+    """The crosscheck command at speed_m_s (m/s)."""
+
+class BranchResult(Result):
+    rows: list
+    hb_branches: Optional[Dict[str, Any]]
+    points: Dict[str, numpy.ndarray]
+    """The branch points as arrays: speed_m_s (m/s), frequency_hz (Hz), alpha_amplitude_deg (deg), stable, ..."""
+
+def continue_branch(case: Case, speed_range_m_s: Union[Tuple[float, float], str], *, harmonics: int = 8,
+                    root_angles_deg: Union[Iterable[float], str, None] = None,
+                    allow_unstable_aero: bool = False) -> BranchResult:
+    """The HB-N branch over speed_range_m_s (m/s)."""
+
+def loop(case: Case, mean_deg: float, amplitude_deg: float, reduced_frequency: float, *, cycles: int = 6,
+         samples: int = 256, pitch_axis: float = 0.25, plunge_amplitude: float = 0.0, plunge_phase_deg: float = 0.0,
+         model: str = "time-domain", allow_unstable_aero: bool = False,
+         out: Optional[str] = None) -> Dict[str, numpy.typing.NDArray[numpy.float64]]:
+    """The loop command: one array per loop-file column (phase_deg, alpha_deg in deg, cl, cm, ...)."""
+
+def fourier(loop: Loop, *, mean_deg: Optional[float] = None, amplitude_deg: Optional[float] = None,
+            row_phase: bool = False) -> Result:
+    """The fourier command (angles in deg)."""
+
+def fit(case: Case, loops: Union[Loop, Sequence[Loop]], *, coefficients: Optional[Iterable[str]] = None,
+        motions: Optional[Iterable[Tuple[int, float, float, float]]] = None,
+        reduced_frequency: Optional[float] = None, admissible: bool = False, admissible_range: str = "loops",
+        model: str = "time-domain", weight_cm: float = 0.0, max_iterations: int = 100,
+        condition_limit: float = 1e8, out: Optional[str] = None, loops_out: Optional[str] = None) -> Result:
+    """The fit command; motions: (loop index, A0 deg, AV deg, k)."""
+
+def modes(case: Case, *, stations: Optional[int] = None, basis: str = "coupled", out: Optional[str] = None) -> Result:
+    """The modes command (frequencies in Hz and rad/s)."""
+
+def study(path: str, *, out: Optional[str] = None, threads: Optional[int] = None, resume: bool = False) -> Result:
+    """The study command: its summary."""

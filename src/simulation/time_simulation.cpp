@@ -530,9 +530,10 @@ class SimulationRun {
       ++next_break_;
       restart = true;
     }
-    if (options_.progress && t_now < tau_end_ && ++steps_since_progress_ >= 2000) {
+    if ((options_.progress || options_.stop) && t_now < tau_end_ && ++steps_since_progress_ >= 2000) {
       steps_since_progress_ = 0;
-      options_.progress(t_now * s_per_tau_, options_.duration_s);
+      if (options_.progress) options_.progress(t_now * s_per_tau_, options_.duration_s);
+      if (options_.stop && options_.stop()) return stop_on_request(t_now);
     }
     return restart ? StepAction::kRestart : StepAction::kContinue;
   }
@@ -632,6 +633,12 @@ class SimulationRun {
     summary_.event_time_s = tau * s_per_tau_;
   }
 
+  /// SimulationOptions::stop said so.
+  StepAction stop_on_request(double tau) {
+    return stop(Outcome::kFailed, fmt::format("stopped on request at t = {:.6g} s (SimulationOptions::stop)",
+                                              tau * s_per_tau_));
+  }
+
   StepAction stop(Outcome outcome, std::string why) {
     stopped_ = true;
     stop_outcome_ = outcome;
@@ -704,6 +711,11 @@ SimulationSummary run_from_state(System& system, std::vector<double> y0, std::sp
   }
   std::sort(break_points.begin(), break_points.end());
 
+  if (options.stop && options.stop()) {  // a sweep's runs not yet started when the user stops it
+    summary.outcome = Outcome::kFailed;
+    summary.termination = "stopped on request before the run (SimulationOptions::stop)";
+    return summary;
+  }
   const std::unique_ptr<TimeIntegrator> backend = make_integrator(system, options);
   TimeIntegrator& integrator = *backend;
   SimulationRun<System> run(system, equilibrium_q, options, impulses, std::move(break_points), tau_end, y0, summary);

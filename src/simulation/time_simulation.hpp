@@ -73,6 +73,10 @@ struct SimulationOptions {
   /// cvode.max_step implies more steps than this (check_run). About 3 minutes of one core.
   long max_steps = 10'000'000;
   std::function<void(double t_s, double duration_s)> progress;  ///< called now and then if set
+  /// Asked at the progress cadence (every 2000 steps) and before the first step, if set: true
+  /// ends the run as kFailed, "stopped on request at t = ... s" (a user's Ctrl-C: the Python
+  /// module sets it). Called on the run's thread; it must be cheap (an atomic flag).
+  std::function<bool()> stop;
 
   /// simulate() and simulate_from_state() refuse what this refuses (outcome kFailed, this
   /// sentence as termination).
