@@ -527,4 +527,133 @@ void plot_fitted_loops(const fs::path& path, const FitPlot& plot) {
   render_load_panels(path, dir, plot.title, panels, moment);
 }
 
+namespace {
+
+/// A panel of the study's figure at (x, y) of size (w, h), in screen fractions.
+std::string panel_at(double x, double y, double w, double h) {
+  return fmt::format("set origin {:.4f}, {:.4f}\nset size {:.4f}, {:.4f}\n", x, y, w, h);
+}
+
+/// The settings one study panel may leave behind, cleared before the next.
+constexpr const char* kClearPanel =
+    "unset label\nunset title\nset boxwidth\nset style fill empty\nset autoscale xy\n"
+    "set offsets 0, 0, 0, 0\nset xrange [*:*]\nset yrange [*:*]\nunset xlabel\nunset ylabel\n";
+
+/// An empty frame saying why a panel has nothing to show.
+std::string empty_panel(const std::string& why) {
+  return fmt::format("set label {} at graph 0.5, graph 0.5 center\nplot [0:1] [0:1] NaN notitle\n", gp_quote(why));
+}
+
+/// The histogram of `values` (finite, at least one): ceil(sqrt(n)) bins, 1 to 30, over their range.
+std::string histogram_panel(const TemporaryDirectory& dir, const fs::path& path, std::size_t k,
+                            const StudyPlot::Output& o) {
+  const auto [lo_it, hi_it] = std::minmax_element(o.values.begin(), o.values.end());
+  const double lo = *lo_it, hi = *hi_it;
+  const int bins = hi > lo ? std::clamp(static_cast<int>(std::ceil(std::sqrt(static_cast<double>(o.values.size())))), 1, 30) : 1;
+  // A constant output: one bin 1 % of its magnitude wide (1e-9 if it is zero).
+  const double width = hi > lo ? (hi - lo) / bins : std::max(0.01 * std::abs(lo), 1e-9);
+  std::vector<long> counts(static_cast<std::size_t>(bins), 0);
+  for (double v : o.values) {
+    const int b = hi > lo ? std::min(static_cast<int>((v - lo) / width), bins - 1) : 0;
+    ++counts[static_cast<std::size_t>(b)];
+  }
+  const fs::path file = dir.path() / fmt::format("histogram_{}.dat", k);
+  write_data(file, path, [&](std::ostream& os) {
+    for (int b = 0; b < bins; ++b) {
+      os << number(hi > lo ? lo + (b + 0.5) * width : lo) << ' ' << counts[static_cast<std::size_t>(b)] << '\n';
+    }
+  });
+  std::string s = fmt::format("set title {} font ',10'\n", gp_quote(fmt::format("{}: {} values{}", o.name, o.values.size(),
+                                                                      o.missing > 0 ? fmt::format(", {} empty", o.missing)
+                                                                                    : std::string())));
+  s += fmt::format("set xlabel {}\nset ylabel 'samples'\nset boxwidth {} absolute\nset style fill solid 0.6 border "
+                   "lc rgb '#333333'\nset yrange [0:*]\nset offsets graph 0.05, graph 0.05, graph 0.1, 0\n",
+                   gp_quote(o.name), number(width * 0.95));
+  s += fmt::format("plot {} using 1:2 with boxes lc rgb '{}' notitle\n", gp_quote(file.string()), kColours[0]);
+  return s;
+}
+
+/// The output against its most influential input.
+std::string scatter_panel(const TemporaryDirectory& dir, const fs::path& path, std::size_t k,
+                          const StudyPlot::Output& o) {
+  const fs::path file = dir.path() / fmt::format("scatter_{}.dat", k);
+  write_data(file, path, [&](std::ostream& os) {
+    for (const auto& [x, y] : o.scatter) os << number(x) << ' ' << number(y) << '\n';
+  });
+  // The input is the x label: a title naming both would overrun the panel.
+  std::string s = fmt::format("set title {} font ',10'\nset xlabel {}\nset ylabel {}\nset offsets graph 0.03, graph "
+                              "0.03, graph 0.05, graph 0.05\n",
+                              gp_quote(fmt::format("its most influential input: rank correlation {:.3f}",
+                                                   o.rank_correlation)),
+                              gp_quote(o.input), gp_quote(o.name));
+  s += fmt::format("plot {} using 1:2 with points pt 7 ps 0.7 lc rgb '{}' notitle\n", gp_quote(file.string()), kColours[1]);
+  return s;
+}
+
+/// The LCO amplitude's median and 5-95 % envelope against speed, each point labelled with its
+/// number of cycles; speeds without a cycle break the curves.
+std::string band_panel(const TemporaryDirectory& dir, const fs::path& path, const std::vector<StudyPlot::BandPoint>& band) {
+  std::vector<StudyPlot::BandPoint> sorted = band;
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.speed_m_s < b.speed_m_s; });
+  const fs::path file = dir.path() / "band.dat";
+  bool any = false;
+  write_data(file, path, [&](std::ostream& os) {
+    for (const StudyPlot::BandPoint& p : sorted) {
+      if (p.cycles == 0 || !std::isfinite(p.q50)) {
+        os << '\n';  // a break in the curves
+        continue;
+      }
+      any = true;
+      os << number(p.speed_m_s) << ' ' << p.cycles << ' ' << number(p.q5) << ' ' << number(p.q50) << ' '
+         << number(p.q95) << '\n';
+    }
+  });
+  std::string s = "set title 'LCO alpha amplitude (first harmonic) against airspeed over the samples with a cycle'\n";
+  s += "set xlabel 'airspeed U (m/s)'\nset ylabel 'alpha amplitude (deg)'\n";
+  s += fmt::format("set xrange [{}:{}]\nset offsets graph 0.03, graph 0.03, graph 0.15, 0\n",
+                   number(sorted.front().speed_m_s), number(sorted.back().speed_m_s));
+  if (!any) return s + empty_panel("no limit cycle at any speed");
+  const std::string f = gp_quote(file.string());
+  s += "set key top left opaque box lc rgb '#b0b0b0'\n";
+  s += fmt::format("plot {0} using 1:3:5 with filledcurves fc rgb '{1}' fs transparent solid 0.25 noborder "
+                   "title '5-95 % envelope', \\\n"
+                   "     {0} using 1:3 with lines lw 1 lc rgb '{1}' notitle, \\\n"
+                   "     {0} using 1:5 with lines lw 1 lc rgb '{1}' notitle, \\\n"
+                   "     {0} using 1:4 with linespoints lw 2.5 pt 7 ps 1.2 lc rgb '{1}' title 'median', \\\n"
+                   "     {0} using 1:5:(sprintf('%d cycles', $2)) with labels offset 0, 1 font ',9' notitle\n",
+                   f, kColours[0]);
+  s += "unset key\n";
+  return s;
+}
+
+}  // namespace
+
+void plot_study(const fs::path& path, const StudyPlot& plot) {
+  const TemporaryDirectory dir;
+  constexpr int kWidth = 1800, kTitlePx = 50, kBandPx = 460, kRowPx = 330;
+  const bool band = plot.band.size() >= 2;
+  const std::size_t rows = (plot.outputs.size() + 1) / 2;
+  const int height = kTitlePx + (band ? kBandPx : 0) + static_cast<int>(std::max<std::size_t>(rows, 1)) * kRowPx;
+  const double h = static_cast<double>(height);
+  std::string s = "set encoding utf8\nset grid lc rgb '#d0d0d0'\nset mxtics\nset mytics\nunset key\n";
+  s += fmt::format("set multiplot title {} font ',14'\n", gp_quote(plot.title));
+  double top = 1.0 - kTitlePx / h;
+  if (band) {
+    s += kClearPanel + panel_at(0.0, top - kBandPx / h, 1.0, kBandPx / h) + band_panel(dir, path, plot.band);
+    top -= kBandPx / h;
+  }
+  if (plot.outputs.empty()) s += kClearPanel + panel_at(0.0, top - kRowPx / h, 1.0, kRowPx / h) + empty_panel("no output");
+  for (std::size_t k = 0; k < plot.outputs.size(); ++k) {
+    const StudyPlot::Output& o = plot.outputs[k];
+    const double y = top - static_cast<double>(k / 2 + 1) * kRowPx / h, x = (k % 2) * 0.5;
+    s += kClearPanel + panel_at(x, y, 0.25, kRowPx / h);
+    s += o.values.empty() ? empty_panel(o.name + ": no value") : histogram_panel(dir, path, k, o);
+    s += kClearPanel + panel_at(x + 0.25, y, 0.25, kRowPx / h);
+    s += o.input.empty() || o.scatter.empty() ? empty_panel(o.name + ": no rank correlation")
+                                              : scatter_panel(dir, path, k, o);
+  }
+  s += "unset multiplot\n";
+  render(path, dir, kWidth, height, s);
+}
+
 }  // namespace stallflutter

@@ -100,4 +100,34 @@ struct FitPlot {
 /// loop, the static polar thin and dashed. Throws OutputError.
 void plot_fitted_loops(const std::filesystem::path& path, const FitPlot& plot);
 
+/// The figure of an uncertainty study (`study --plot`), from its samples file.
+struct StudyPlot {
+  std::string title;
+  struct Output {
+    std::string name;            ///< the output's column
+    std::vector<double> values;  ///< its finite values
+    long missing = 0;            ///< its empty cells
+    /// Its most influential input: the largest |rank correlation|; empty if none is finite.
+    std::string input;
+    double rank_correlation = 0.0;
+    std::vector<std::pair<double, double>> scatter;  ///< (that input, the output), both finite
+  };
+  std::vector<Output> outputs;
+  /// The LCO amplitude's band against speed: per speed its quantiles over the samples with a
+  /// cycle there (NaN without any).
+  struct BandPoint {
+    double speed_m_s = 0.0;
+    long cycles = 0;
+    double q5 = 0.0, q50 = 0.0, q95 = 0.0;
+  };
+  std::vector<BandPoint> band;  ///< fewer than two speeds: no band panel
+};
+
+/// On top, when the band has two speeds or more, the LCO amplitude's median (a line through
+/// points labelled with their number of cycles) and its 5-95 % envelope (shaded) against
+/// airspeed; below, two outputs a row, per output its histogram (ceil(sqrt(n)) bins, 1 to 30)
+/// and its scatter against its most influential input, the rank correlation in the panel's
+/// title. Throws OutputError.
+void plot_study(const std::filesystem::path& path, const StudyPlot& plot);
+
 }  // namespace stallflutter

@@ -1,17 +1,19 @@
 // `stallflutter study STUDY.toml`: an uncertainty study (issue 14; docs/studies.md). The
 // samples are written to FILE.part as they complete, one flushed row each, in sample order;
 // the finished file is renamed to FILE. --resume goes on from FILE.part (a killed study loses
-// only the samples in flight). The summary is computed from the file.
+// only the samples in flight). The summary and the --plot figure are computed from the file.
 #include "study_command.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "csv_text.hpp"
 #include "json_output.hpp"
 #include "output_files.hpp"
+#include "plots.hpp"
 #include "study_file.hpp"
 #include "study_mpi.hpp"
 #include "studies/sample_statistics.hpp"
@@ -33,6 +36,7 @@ struct StudyArguments {
   std::string path;
   std::string out;
   int threads = 0;
+  std::string plot;
   bool resume = false;
   bool json = false;
 };
@@ -107,19 +111,93 @@ std::vector<std::string> cells_of(const std::string& row) {
   return c;
 }
 
-nlohmann::ordered_json summary_json(const StudyDefinition& study, const SamplesFile& file) {
-  const std::vector<std::string> outputs = study_output_names(study.analyses);
-  const std::size_t first_input = 2, first_output = first_input + study.inputs.size();
-  std::vector<std::vector<double>> x(study.inputs.size()), y(outputs.size());
+// The columns of a samples file: per input its values (NaN for a refused sample), per output
+// its values (NaN for an empty cell).
+struct StudyColumns {
+  std::vector<std::vector<double>> x, y;
   long refused = 0;
+};
+
+StudyColumns columns_of(const StudyDefinition& study, const SamplesFile& file) {
+  const std::size_t outputs = study_output_names(study.analyses).size();
+  const std::size_t first_input = 2, first_output = first_input + study.inputs.size();
+  StudyColumns t;
+  t.x.resize(study.inputs.size());
+  t.y.resize(outputs);
   for (const std::string& row : file.rows) {
     const std::vector<std::string> c = cells_of(row);
-    if (c.size() < first_output + outputs.size()) continue;
-    if (c[1] != "ok") ++refused;
+    if (c.size() < first_output + outputs) continue;
+    if (c[1] != "ok") ++t.refused;
     auto value = [](const std::string& s) { return parse_double(s).value_or(NAN); };
-    for (std::size_t j = 0; j < x.size(); ++j) x[j].push_back(c[1] == "ok" ? value(c[first_input + j]) : NAN);
-    for (std::size_t k = 0; k < y.size(); ++k) y[k].push_back(value(c[first_output + k]));
+    for (std::size_t j = 0; j < t.x.size(); ++j) t.x[j].push_back(c[1] == "ok" ? value(c[first_input + j]) : NAN);
+    for (std::size_t k = 0; k < t.y.size(); ++k) t.y[k].push_back(value(c[first_output + k]));
   }
+  return t;
+}
+
+// The LCO amplitude's quantiles at each speed over the samples with a cycle there (the
+// summary's quantiles of alpha_amplitude_deg_at_U); empty with fewer than two speeds.
+std::vector<StudyPlot::BandPoint> amplitude_band(const StudyDefinition& study, const StudyColumns& t) {
+  std::vector<StudyPlot::BandPoint> band;
+  const std::vector<double>& speeds = study.analyses.lco_speeds_m_s;
+  if (speeds.size() < 2) return band;
+  const std::vector<std::string> outputs = study_output_names(study.analyses);
+  for (double u : speeds) {
+    const auto it = std::find(outputs.begin(), outputs.end(), fmt::format("alpha_amplitude_deg_at_{:g}", u));
+    const OutputStatistics s = output_statistics(t.y[static_cast<std::size_t>(it - outputs.begin())]);
+    StudyPlot::BandPoint p;
+    p.speed_m_s = u;
+    p.cycles = s.samples;
+    p.q5 = s.samples > 0 ? s.quantiles[0].value : NAN;
+    p.q50 = s.samples > 0 ? s.quantiles[1].value : NAN;
+    p.q95 = s.samples > 0 ? s.quantiles[2].value : NAN;
+    band.push_back(p);
+  }
+  return band;
+}
+
+// The figure's data: per output its values and its scatter against the input of largest
+// |rank correlation|, and the amplitude's band.
+StudyPlot study_plot(const StudyDefinition& study, const StudyColumns& t) {
+  StudyPlot plot;
+  plot.title = fmt::format("Study {}: {} samples ({} sampling), limit cycles by {}", study.path,
+                           t.y.empty() ? 0 : t.y.front().size(), to_string(study.sampling.method),
+                           to_string(study.analyses.lco_method));
+  const std::vector<std::string> outputs = study_output_names(study.analyses);
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    StudyPlot::Output o;
+    o.name = outputs[k];
+    for (double v : t.y[k]) {
+      if (std::isfinite(v)) o.values.push_back(v);
+      else ++o.missing;
+    }
+    std::optional<std::size_t> best;
+    for (std::size_t j = 0; j < t.x.size(); ++j) {
+      const double r = rank_correlation(t.x[j], t.y[k]);
+      if (std::isfinite(r) && (!best || std::abs(r) > std::abs(o.rank_correlation))) {
+        best = j;
+        o.rank_correlation = r;
+      }
+    }
+    if (best) {
+      o.input = study.inputs[*best].key;
+      for (std::size_t i = 0; i < t.y[k].size(); ++i) {
+        const double x = t.x[*best][i], y = t.y[k][i];
+        if (std::isfinite(x) && std::isfinite(y)) o.scatter.emplace_back(x, y);
+      }
+    }
+    plot.outputs.push_back(std::move(o));
+  }
+  plot.band = amplitude_band(study, t);
+  return plot;
+}
+
+nlohmann::ordered_json summary_json(const StudyDefinition& study, const SamplesFile& file) {
+  const std::vector<std::string> outputs = study_output_names(study.analyses);
+  const StudyColumns t = columns_of(study, file);
+  const std::vector<std::vector<double>>& x = t.x;
+  const std::vector<std::vector<double>>& y = t.y;
+  const long refused = t.refused;
   nlohmann::ordered_json j;
   j["study"] = study.path;
   j["hash"] = study.hash;
@@ -153,6 +231,18 @@ nlohmann::ordered_json summary_json(const StudyDefinition& study, const SamplesF
     out[outputs[k]] = o;
   }
   j["outputs"] = out;
+  const std::vector<StudyPlot::BandPoint> band = amplitude_band(study, t);
+  if (!band.empty()) {
+    nlohmann::ordered_json b = nlohmann::ordered_json::array();
+    for (const StudyPlot::BandPoint& p : band) {
+      b.push_back({{"speed_m_s", p.speed_m_s},
+                   {"cycles", p.cycles},
+                   {"q5", finite_or_null(p.q5)},
+                   {"q50", finite_or_null(p.q50)},
+                   {"q95", finite_or_null(p.q95)}});
+    }
+    j["lco_amplitude_band"] = b;
+  }
   return j;
 }
 
@@ -179,7 +269,8 @@ int run_study_here(const StudyArguments& a, StudyMpi& mpi) {
   const StudyDefinition study = load_study(a.path);
   const fs::path out = a.out.empty() ? fs::path(a.path).replace_extension(".samples.csv") : fs::path(a.out);
   const fs::path part = fs::path(out.string() + ".part");
-  check_outputs({{"STUDY", a.path}, {"case", study.case_path}}, {{"--out", out}});
+  check_outputs({{"STUDY", a.path}, {"case", study.case_path}}, {{"--out", out}, {"--plot", a.plot}});
+  if (!a.plot.empty()) check_plot_target("--plot", a.plot);
   const std::string hash_line = "# stallflutter study " + study.hash;
   const std::string header = header_line(study);
 
@@ -211,11 +302,15 @@ int run_study_here(const StudyArguments& a, StudyMpi& mpi) {
     if (!r.usable()) throw SolverFailure(r.BriefReport());
   }
   fs::rename(part, out);
-  const nlohmann::ordered_json summary = summary_json(study, read_samples(out, false));
+  const SamplesFile samples = read_samples(out, false);
+  const nlohmann::ordered_json summary = summary_json(study, samples);
+  // The figure from the file, as the summary: a resumed or MPI run draws the same.
+  if (!a.plot.empty()) plot_study(a.plot, study_plot(study, columns_of(study, samples)));
   if (a.json) {
     print_json(summary);
   } else {
     std::cout << summary_text(summary) << fmt::format("Written           {}\n", out.string());
+    if (!a.plot.empty()) std::cout << fmt::format("Plot              {}\n", a.plot);
   }
   return kExitOk;
 }
@@ -249,6 +344,10 @@ Command add_study(CLI::App& app) {
                     "FILE.csv");
   cmd->add_option("--threads", args->threads,
                   "Worker threads (0: the hardware's); under mpirun, per rank (0: 1), rank 0's included")->check(CLI::NonNegativeNumber);
+  add_output_option(*cmd, "--plot", args->plot,
+                    "Draw the study with gnuplot into this PNG or SVG file: each output's histogram and scatter "
+                    "against its most influential input, the LCO amplitude's median and 5-95 % band against speed",
+                    "FILE.png|svg");
   cmd->add_flag("--resume", args->resume, "Go on from FILE.csv.part, the samples an interrupted run wrote");
   cmd->add_flag("--json", args->json, "Print the summary as one JSON object");
   return {cmd, [args] { return run_study(*args); }};

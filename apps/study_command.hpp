@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// `stallflutter study STUDY.toml [--out samples.csv] [--threads N] [--resume] [--json]`: an
+/// `stallflutter study STUDY.toml [--out samples.csv] [--threads N] [--resume] [--json]
+/// [--plot FILE.png|svg]`: an
 /// uncertainty study (docs/studies.md is its reference).
 
 #include <CLI/CLI.hpp>

@@ -11,6 +11,7 @@
 #include <set>
 
 #include "case_file.hpp"
+#include "command_support.hpp"
 
 namespace stallflutter {
 namespace {
@@ -40,6 +41,13 @@ void check_keys(const std::string& file, const toml::table& table, const std::st
       throw CaseError(fmt::format("{}: unknown key '{}{}' (allowed: {})", file, prefix, k, list));
     }
   }
+}
+
+// A string or number value of the study file as a refusal quotes it.
+std::string toml_text(const toml::node& n) {
+  if (const auto text = n.value_exact<std::string>()) return fmt::format("\"{}\"", *text);
+  if (const auto x = n.value<double>()) return fmt::format("{}", *x);
+  return "(neither a string nor a number)";
 }
 
 double number_at(const std::string& file, const toml::table& t, const std::string& name, const std::string& where) {
@@ -157,9 +165,28 @@ StudyDefinition load_study(const std::string& path) {
   if (std::string why; !s.sampling.IsValid(&why)) throw CaseError(fmt::format("{}: sampling: {}", path, why));
 
   if (const toml::table* a = root["analyses"].as_table()) {
-    check_keys(path, *a, "analyses.", {"linear", "lco_speeds_m_s", "stability"});
+    check_keys(path, *a, "analyses.", {"linear", "lco_speeds_m_s", "stability", "lco_method", "harmonics", "stability_loss"});
     s.analyses.linear = (*a)["linear"].value_or(true);
     s.analyses.stability = (*a)["stability"].value_or(false);
+    s.analyses.stability_loss = (*a)["stability_loss"].value_or(false);
+    if (const toml::node* m = a->get("lco_method")) {
+      const std::string method = m->value_or(std::string());
+      if (method == "time_domain") s.analyses.lco_method = LcoMethod::kTimeDomain;
+      else if (method == "hbn") s.analyses.lco_method = LcoMethod::kHbn;
+      else {
+        throw CaseError(fmt::format("{}: analyses.lco_method = {} is not allowed (\"time_domain\" or \"hbn\")", path,
+                                    toml_text(*m)));
+      }
+    }
+    if (const toml::node* h = a->get("harmonics")) {
+      const auto n = h->value_exact<std::int64_t>();
+      if (!n || *n < kMinHarmonics || *n > kMaxHarmonics) {
+        throw CaseError(fmt::format("{}: analyses.harmonics = {} is not allowed (an integer from {} to {}, as sweep's "
+                                    "--harmonics)",
+                                    path, toml_text(*h), kMinHarmonics, kMaxHarmonics));
+      }
+      s.analyses.harmonics = static_cast<int>(*n);
+    }
     if (const toml::array* speeds = (*a)["lco_speeds_m_s"].as_array()) {
       for (const toml::node& n : *speeds) {
         const auto u = n.value<double>();

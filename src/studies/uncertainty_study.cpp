@@ -2,15 +2,166 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
+#include <utility>
 
+#include "harmonic/harmonic_balance_n.hpp"
 #include "numerics/option_checks.hpp"
 #include "numerics/parallel_indices.hpp"
 #include "studies/linear_analysis.hpp"
 #include "studies/speed_sweep.hpp"
+#include "studies/strip_sweep.hpp"
 
 namespace stallflutter {
+namespace {
+
+/// A branch point whose first harmonic of q2 is below this is the static equilibrium where the
+/// branch ended (LcoBranchOptions::minimum_q2_amplitude's default), not a cycle.
+constexpr double kVanishedAmplitude = 1e-6;
+
+/// Speeds this close (relative to the range's top, at least 1 m/s) are the same speed.
+double speed_slack(double to_m_s) { return 1e-9 * std::max(1.0, to_m_s); }
+
+/// The speeds' range of the analyses.
+std::pair<double, double> speed_range(const std::vector<double>& speeds) {
+  const auto [lo, hi] = std::minmax_element(speeds.begin(), speeds.end());
+  return {*lo, *hi};
+}
+
+/// The sample's HB-N branch over the speeds' range: the `sweep --method hb` study of its case
+/// (two-mode or strip) with one thread; empty if the study refused its options.
+std::optional<BifurcationAngle> sample_branch(const StudyCase& c, const StudyAnalyses& analyses) {
+  const auto [from, to] = speed_range(analyses.lco_speeds_m_s);
+  // The continuation stops at the first step out of its range, short of the range's ends: the
+  // range is widened by two of its largest steps (set_branch_steps) so that a segment brackets
+  // the lowest and the highest speed.
+  const double pad = 2.0 * std::clamp((to - from) / 40.0, 0.01, 0.25);
+  BifurcationStudyOptions o;
+  o.speed_min_m_s = std::max(from - pad, 0.5 * from);
+  o.speed_max_m_s = to + pad;
+  o.speed_count = std::max<int>(2, static_cast<int>(analyses.lco_speeds_m_s.size()));
+  o.method = BifurcationMethod::kHarmonicBalance;
+  o.harmonics = analyses.harmonics;
+  o.simulation = c.simulation;
+  o.simulation.record_history = false;
+  o.disturbance = c.disturbance;
+  o.sweep.threads = 1;  // the samples are the parallel loop
+  o.sweep.max_step_s = c.max_step_s;
+  BifurcationStudy study = c.strip ? strip_sweep_study(c.model, *c.strip, o) : run_bifurcation_study(c.model, o);
+  if (study.termination == BifurcationTermination::kInvalidOptions || study.angles.empty()) return std::nullopt;
+  return std::move(study.angles.front());
+}
+
+/// The cycle of the branch at speed u (StudyAnalyses::lco_method's kHbn).
+struct BranchAtSpeed {
+  std::string outcome;
+  double alpha_amplitude_deg = NAN, frequency_hz = NAN, stable = NAN;
+};
+
+BranchAtSpeed branch_at_speed(const StudyCase& c, const std::optional<BifurcationAngle>& a, double u, int harmonics) {
+  BranchAtSpeed r;
+  if (!a) {
+    r.outcome = "failed";
+    return r;
+  }
+  if (a->termination == BifurcationTermination::kNoStart || !a->branch.requested) {
+    r.outcome = "no_branch";
+    return r;
+  }
+  const std::vector<LcoBranchPoint>& p = a->branch.points;
+  const double slack = speed_slack(u);
+  // The segment [i, i + 1] that brackets u: of two stable points first, else the first.
+  std::optional<std::size_t> first, stable;
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+    const double lo = std::min(p[i].speed_m_s, p[i + 1].speed_m_s), hi = std::max(p[i].speed_m_s, p[i + 1].speed_m_s);
+    if (!(u >= lo - slack && u <= hi + slack)) continue;
+    if (!first) first = i;
+    const auto is_stable = [](const LcoBranchPoint& q) { return q.stability_known && q.stable; };
+    if (!stable && is_stable(p[i]) && is_stable(p[i + 1])) stable = i;
+  }
+  const LcoBranchPoint* p0 = nullptr;
+  const LcoBranchPoint* p1 = nullptr;
+  if (const std::optional<std::size_t> i = stable ? stable : first) {
+    p0 = &p[*i];
+    p1 = &p[*i + 1];
+  }
+  if (p0 == nullptr) {
+    r.outcome = "no_cycle";
+    return r;
+  }
+  const LcoBranchPoint& nearer = std::abs(p0->speed_m_s - u) <= std::abs(p1->speed_m_s - u) ? *p0 : *p1;
+  r.stable = nearer.stability_known ? (nearer.stable ? 1.0 : 0.0) : NAN;
+  if (c.strip) {
+    // Strip points carry no HB-N state: the segment interpolated linearly in speed.
+    const double du = p1->speed_m_s - p0->speed_m_s;
+    const double t = du != 0.0 ? std::clamp((u - p0->speed_m_s) / du, 0.0, 1.0) : 0.0;
+    r.alpha_amplitude_deg = p0->alpha_amplitude_deg + t * (p1->alpha_amplitude_deg - p0->alpha_amplitude_deg);
+    r.frequency_hz = p0->frequency_hz + t * (p1->frequency_hz - p0->frequency_hz);
+    r.outcome = to_string(Outcome::kLimitCycle);
+    return r;
+  }
+  HbnOptions options;
+  options.harmonics = harmonics;
+  const HbnResult solved = HarmonicBalanceN(c.model, u, options).solve(nearer.solution);
+  if (!solved.converged()) {
+    r.outcome = "failed";
+    r.stable = NAN;
+    return r;
+  }
+  r.alpha_amplitude_deg = solved.alpha_amplitude_deg;
+  r.frequency_hz = solved.frequency_hz;
+  r.outcome = to_string(Outcome::kLimitCycle);
+  return r;
+}
+
+}  // namespace
+
+const char* to_string(LcoMethod method) {
+  switch (method) {
+    case LcoMethod::kTimeDomain: return "time_domain";
+    case LcoMethod::kHbn: return "hbn";
+  }
+  return "unknown";
+}
+
+double stability_lost_speed(const BifurcationBranch& branch, double from_m_s, double to_m_s) {
+  const double slack = speed_slack(to_m_s);
+  double lowest = NAN;
+  for (const LcoBranch* half : {&branch.down, &branch.up}) {
+    std::vector<const LcoBranchPoint*> p;
+    for (const LcoBranchPoint& q : half->points) {
+      if (q.speed_m_s >= from_m_s - slack && q.speed_m_s <= to_m_s + slack && q.q2_amplitude >= kVanishedAmplitude &&
+          q.stability_known) {
+        p.push_back(&q);
+      }
+    }
+    // The direction in speed of the segment [i, i + 1] (+1 or -1; 0 if there is none).
+    const auto direction = [&p](std::size_t i) {
+      return i + 1 < p.size() ? std::copysign(1.0, p[i + 1]->speed_m_s - p[i]->speed_m_s) : 0.0;
+    };
+    for (std::size_t k = 0; k + 1 < p.size(); ++k) {
+      if (!p[k]->stable || p[k + 1]->stable) continue;
+      const double u0 = p[k]->speed_m_s, u1 = p[k + 1]->speed_m_s;
+      const double d = direction(k);
+      const bool turns = (k > 0 && direction(k - 1) != d) || (k + 2 < p.size() && direction(k + 1) != d);
+      double u = NAN;
+      if (turns && !half->fold_speeds_m_s.empty()) {
+        const double middle = 0.5 * (u0 + u1);
+        u = *std::min_element(half->fold_speeds_m_s.begin(), half->fold_speeds_m_s.end(),
+                              [middle](double a, double b) { return std::abs(a - middle) < std::abs(b - middle); });
+      } else {
+        const double m0 = p[k]->largest_multiplier - 1.0, m1 = p[k + 1]->largest_multiplier - 1.0;
+        const double t = m1 != m0 ? std::clamp(m0 / (m0 - m1), 0.0, 1.0) : 0.5;
+        u = u0 + t * (u1 - u0);
+      }
+      if (std::isfinite(u) && !(u >= lowest)) lowest = u;
+    }
+  }
+  return lowest;
+}
 
 std::vector<std::string> study_output_names(const StudyAnalyses& a) {
   std::vector<std::string> names;
@@ -22,6 +173,7 @@ std::vector<std::string> study_output_names(const StudyAnalyses& a) {
     names.push_back(fmt::format("frequency_hz_at_{:g}", u));
     if (a.stability) names.push_back(fmt::format("stable_at_{:g}", u));
   }
+  if (a.stability_loss) names.emplace_back("stability_lost_speed_m_s");
   return names;
 }
 
@@ -39,6 +191,17 @@ bool UncertaintyStudyOptions::IsValid(std::string* why) const {
   }
   if (!analyses.linear && analyses.lco_speeds_m_s.empty()) {
     return refuse(why, "UncertaintyStudyOptions::analyses asks for nothing: set linear or give lco_speeds_m_s");
+  }
+  if (analyses.lco_method != LcoMethod::kTimeDomain && analyses.lco_method != LcoMethod::kHbn) {
+    return refuse(why, fmt::format("UncertaintyStudyOptions::analyses.lco_method = {} must be kTimeDomain or kHbn",
+                                   static_cast<int>(analyses.lco_method)));
+  }
+  if (analyses.harmonics < 1) {
+    return refuse(why, fmt::format("UncertaintyStudyOptions::analyses.harmonics = {} must be >= 1", analyses.harmonics));
+  }
+  if (analyses.stability_loss && analyses.lco_speeds_m_s.size() < 2) {
+    return refuse(why, "UncertaintyStudyOptions::analyses.stability_loss needs two lco_speeds_m_s or more: their range "
+                       "is the branch's");
   }
   return true;
 }
@@ -80,7 +243,7 @@ StudySample evaluate_study_sample(long i, const SampleDesign& design, const std:
     s.outputs[k++] = finite_or_nan(a.divergence_speed_m_s);  // none: NaN, as no flutter point
     s.outputs[k++] = a.stall_onset.found() ? a.stall_onset.speed_m_s : NAN;
   }
-  if (!analyses.lco_speeds_m_s.empty()) {
+  if (!analyses.lco_speeds_m_s.empty() && analyses.lco_method == LcoMethod::kTimeDomain) {
     SweepOptions sweep;
     sweep.threads = 1;  // the samples are the parallel loop
     sweep.stability = analyses.stability;
@@ -99,6 +262,22 @@ StudySample evaluate_study_sample(long i, const SampleDesign& design, const std:
       if (analyses.stability) {
         s.outputs[k++] = cycle && p->stability && p->stability->usable() ? (p->stability->stable ? 1.0 : 0.0) : NAN;
       }
+    }
+  }
+  if (analyses.wants_branch()) {
+    const std::optional<BifurcationAngle> branch = sample_branch(c, analyses);
+    if (analyses.lco_method == LcoMethod::kHbn) {
+      for (double u : analyses.lco_speeds_m_s) {
+        const BranchAtSpeed b = branch_at_speed(c, branch, u, analyses.harmonics);
+        s.outcomes.push_back(b.outcome);
+        s.outputs[k++] = b.alpha_amplitude_deg;
+        s.outputs[k++] = b.frequency_hz;
+        if (analyses.stability) s.outputs[k++] = b.stable;
+      }
+    }
+    if (analyses.stability_loss) {
+      const auto [from, to] = speed_range(analyses.lco_speeds_m_s);
+      s.outputs[k++] = branch ? stability_lost_speed(branch->branch, from, to) : NAN;
     }
   }
   return s;

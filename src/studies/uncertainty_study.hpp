@@ -17,6 +17,7 @@
 #include "model/model_definition.hpp"
 #include "model/strip_structure.hpp"
 #include "simulation/time_simulation.hpp"
+#include "studies/bifurcation_study.hpp"
 #include "studies/sampling.hpp"
 
 namespace stallflutter {
@@ -34,22 +35,49 @@ struct StudyCase {
 /// one sentence naming the key and the value) when the case is refused.
 using StudyCaseBuilder = std::function<bool(const std::vector<double>& inputs, StudyCase* study_case, std::string* why)>;
 
+/// Where the LCO amplitude and frequency at lco_speeds_m_s come from.
+enum class LcoMethod {
+  kTimeDomain,  ///< a time-domain run at each speed (sweep's)
+  kHbn,         ///< the sample's HB-N branch (sweep --method hb's), solved at each speed
+};
+/// "time_domain", "hbn".
+const char* to_string(LcoMethod method);
+
 /// What every sample computes.
 struct StudyAnalyses {
   /// The linear analysis (studies/linear_analysis.hpp, the `linear` command's): the flutter
   /// speed and frequency from the eigenvalues, the divergence speed, the static stall onset.
   bool linear = true;
-  /// A time-domain run at each speed (m/s, > 0) from the disturbed equilibrium, as `sweep`'s:
-  /// its outcome, and for a limit cycle its alpha amplitude (first harmonic, deg, at the
-  /// reference or monitor station) and frequency (Hz).
+  /// The speeds (m/s, > 0) at which the limit cycle is asked for: its outcome, its alpha
+  /// amplitude (first harmonic, deg, at the reference or monitor station) and frequency (Hz).
+  /// Their range [min, max] is also the range of the HB-N branch (lco_method kHbn, stability_loss).
   std::vector<double> lco_speeds_m_s;
-  /// The Floquet stability of each limit cycle (1 stable, 0 not).
+  /// kTimeDomain (default): a run at each speed from the disturbed equilibrium, as `sweep`'s.
+  /// kHbn: the sample's LCO branch (the `sweep --method hb` study over the speeds' range, HB-N
+  /// with `harmonics` harmonics, Floquet at every point; studies/bifurcation_study.hpp and
+  /// strip_sweep.hpp). At a speed U the branch's segment between two consecutive points that
+  /// bracket U is taken, a segment of two stable points first, else the first in branch order
+  /// (low end to high end); two-mode: HB-N solved at U from the nearer point's solution (exact
+  /// HB-N, outcome "failed" if Newton does not converge); strip: the two points' amplitude and
+  /// frequency interpolated linearly in speed (its points carry no HB-N state; steps of at most
+  /// a fortieth of the range keep the error near 1e-3 of the amplitude). Outcome "limit_cycle",
+  /// or "no_cycle" when no segment brackets U, "no_branch" when the branch had no start.
+  LcoMethod lco_method = LcoMethod::kTimeDomain;
+  int harmonics = 8;  ///< N of HB-N (kHbn, stability_loss), >= 1; sweep's default
+  /// The Floquet stability of each limit cycle (1 stable, 0 not). kHbn: the verdict of the
+  /// segment's branch point nearer to U.
   bool stability = false;
+  /// The output stability_lost_speed_m_s (stability_lost_speed below) of the sample's HB-N
+  /// branch over the speeds' range (at least two speeds).
+  bool stability_loss = false;
+
+  [[nodiscard]] bool wants_branch() const { return lco_method == LcoMethod::kHbn || stability_loss; }
 };
 
 /// The output columns of the analyses, in the order of StudySample::outputs: flutter_speed_m_s,
 /// flutter_frequency_hz, divergence_speed_m_s, stall_onset_speed_m_s (linear), then per speed U
-/// alpha_amplitude_deg_at_U, frequency_hz_at_U (and stable_at_U), U as "{:g}".
+/// alpha_amplitude_deg_at_U, frequency_hz_at_U (and stable_at_U), U as "{:g}", then
+/// stability_lost_speed_m_s (stability_loss).
 std::vector<std::string> study_output_names(const StudyAnalyses& analyses);
 
 struct StudySample;
@@ -77,7 +105,8 @@ struct UncertaintyStudyOptions {
   /// way finish and are handed back): a signal handler's flag.
   std::function<bool()> stop;
 
-  /// sampling.IsValid, threads >= 0, the speeds positive and finite, some output asked for.
+  /// sampling.IsValid, threads >= 0, the speeds positive and finite, some output asked for,
+  /// harmonics >= 1, two speeds or more for stability_loss.
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
 
@@ -91,6 +120,17 @@ struct StudySample {
   std::vector<double> outputs;        ///< study_output_names order
   std::vector<std::string> outcomes;  ///< per speed: to_string(Outcome) ("refused" if !ok)
 };
+
+/// The lowest speed (m/s) at which `branch` loses its stability, searched over its two halves
+/// from their common start outwards (branch.down, branch.up: the start first), over the points
+/// with speeds in [from_m_s, to_m_s] whose cycle has not vanished (q2_amplitude >= 1e-6) and
+/// whose stability is known: wherever a stable point is followed by an unstable one. The change
+/// is located between the two: at the speed of the fold between them, if the speed turns back
+/// within the three segments around the pair and the half reported a fold (the reported fold
+/// speed nearest the pair), otherwise where |mu| - 1 (largest nontrivial Floquet multiplier)
+/// vanishes, interpolated linearly in speed between them. NaN if no stable point is followed by
+/// an unstable one (the branch stays stable over the range, or has no point in it).
+double stability_lost_speed(const BifurcationBranch& branch, double from_m_s, double to_m_s);
 
 /// The sample's analyses on `design`'s point i (sample_inputs) through `build`.
 StudySample evaluate_study_sample(long i, const SampleDesign& design, const std::vector<Distribution>& inputs,
