@@ -610,8 +610,11 @@ std::string band_panel(const TemporaryDirectory& dir, const fs::path& path, cons
   });
   std::string s = "set title 'LCO alpha amplitude (first harmonic) against airspeed over the samples with a cycle'\n";
   s += "set xlabel 'airspeed U (m/s)'\nset ylabel 'alpha amplitude (deg)'\n";
-  s += fmt::format("set xrange [{}:{}]\nset offsets graph 0.03, graph 0.03, graph 0.15, 0\n",
-                   number(sorted.front().speed_m_s), number(sorted.back().speed_m_s));
+  // 4 % of the speeds' span beyond each end: room for the labels of the first and last points
+  // (offsets do not widen a fixed range).
+  const double pad = 0.04 * std::max(sorted.back().speed_m_s - sorted.front().speed_m_s, 1.0);
+  s += fmt::format("set xrange [{}:{}]\nset offsets 0, 0, graph 0.15, 0\n", number(sorted.front().speed_m_s - pad),
+                   number(sorted.back().speed_m_s + pad));
   if (!any) return s + empty_panel("no limit cycle at any speed");
   const std::string f = gp_quote(file.string());
   s += "set key top left opaque box lc rgb '#b0b0b0'\n";
