@@ -282,5 +282,41 @@ TEST_F(StudyPlotTest, AnUnknownLcoMethodAndHarmonicsOutOfRangeAreRefusedWithTheF
               "analyses.stability_loss needs two lco_speeds_m_s or more");
 }
 
+using StudyHbnCliTest = StudyPlotTest;
+
+TEST_F(StudyHbnCliTest, OnAStripCaseTheInterpolatedBranchIsHbnAtTheSpeedAsHbMethodHbnSolvesIt) {
+  // cases/stall-flutter-strip.toml at a root angle of 8.05 deg, HB-4. The strip branch's points
+  // carry no HB-N state: the study interpolates linearly between the two that bracket U, steps
+  // h of at most 0.026 m/s (a fortieth of the widened range 11.98..13.02). Its error, h^2 / 8
+  // |A''| with |A''| below 2 deg/(m/s)^2 (the amplitude grows 2.3 deg from 12 to 13 m/s, nearly
+  // linearly), stays below 2e-4 deg: 1e-4 relative holds it, against `hb --method hbn` started
+  // from the time-domain cycle at U.
+  const std::string s = path("strip.toml");
+  std::ofstream(s) << "case = \"" << shipped_case("stall-flutter-strip.toml") << "\"\n"
+                   << "[sampling]\nsamples = 1\n[analyses]\nlinear = false\nlco_speeds_m_s = [12.0, 13.0]\n"
+                   << "lco_method = \"hbn\"\nharmonics = 4\n"
+                   << "[[inputs]]\nkey = \"geometry.root_angle_deg\"\ndistribution = \"list\"\nvalues = [8.05]\n";
+  ASSERT_EQ(run({"study", s, "--out", path("strip.csv")}).exit_code, 0);
+  const testing::Csv csv = testing::read_csv(path("strip.csv"));  // its header is the hash line
+  ASSERT_EQ(csv.rows.size(), 2u);
+  const std::vector<std::string>& header = csv.rows[0];
+  const std::vector<std::string>& row = csv.rows[1];
+  for (const char* u : {"12", "13"}) {
+    auto cell = [&](const std::string& name) {
+      const auto c = static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+      EXPECT_LT(c, row.size()) << name;
+      return c < row.size() ? row[c] : std::string();
+    };
+    EXPECT_EQ(cell(std::string("outcome_at_") + u), "limit_cycle");
+    const double amplitude = testing::number(cell(std::string("alpha_amplitude_deg_at_") + u));
+    const double frequency = testing::number(cell(std::string("frequency_hz_at_") + u));
+    const nlohmann::json hb = run_json({"hb", shipped_case("stall-flutter-strip.toml"), "--method", "hbn", "--speed", u,
+                                        "--harmonics", "4", "--set", "geometry.root_angle_deg=8.05"});
+    const double expected = hb["monitor_alpha_amplitude_deg"].get<double>();
+    EXPECT_NEAR(amplitude, expected, 1e-4 * expected) << "at " << u;
+    EXPECT_NEAR(frequency, hb["frequency_hz"].get<double>(), 1e-4 * frequency) << "at " << u;
+  }
+}
+
 }  // namespace
 }  // namespace stallflutter

@@ -59,9 +59,11 @@ struct StudyAnalyses {
   /// bracket U is taken, a segment of two stable points first, else the first in branch order
   /// (low end to high end); two-mode: HB-N solved at U from the nearer point's solution (exact
   /// HB-N, outcome "failed" if Newton does not converge); strip: the two points' amplitude and
-  /// frequency interpolated linearly in speed (its points carry no HB-N state; steps of at most
-  /// a fortieth of the range keep the error near 1e-3 of the amplitude). Outcome "limit_cycle",
-  /// or "no_cycle" when no segment brackets U, "no_branch" when the branch had no start.
+  /// frequency interpolated linearly in speed (its points carry no HB-N state; its steps, at
+  /// most a fortieth of the range, keep the error below 1e-4 of the amplitude). The branch's
+  /// range is the speeds' widened by two of its largest steps at each end, so that a segment
+  /// brackets the ends. Outcome "limit_cycle", or "no_cycle" when no segment brackets U,
+  /// "no_branch" when the branch had no start, "failed" when HB-N did not converge at U.
   LcoMethod lco_method = LcoMethod::kTimeDomain;
   int harmonics = 8;  ///< N of HB-N (kHbn, stability_loss), >= 1; sweep's default
   /// The Floquet stability of each limit cycle (1 stable, 0 not). kHbn: the verdict of the
@@ -118,7 +120,9 @@ struct StudySample {
   bool ok = false;
   std::string message;                ///< empty if ok; else why (the case's refusal)
   std::vector<double> outputs;        ///< study_output_names order
-  std::vector<std::string> outcomes;  ///< per speed: to_string(Outcome) ("refused" if !ok)
+  /// Per speed: to_string(Outcome) ("refused" if !ok); with LcoMethod::kHbn "limit_cycle",
+  /// "no_cycle", "no_branch" or "failed" (StudyAnalyses::lco_method).
+  std::vector<std::string> outcomes;
 };
 
 /// The lowest speed (m/s) at which `branch` loses its stability, searched over its two halves
