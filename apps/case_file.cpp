@@ -4,12 +4,15 @@
 #include "csv_text.hpp"
 #include "modal_file.hpp"
 #include "model/cantilever_structure.hpp"
+#include "identification/onera_fit.hpp"
 #include "numerics/angles.hpp"
+#include "studies/sampling.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -441,6 +444,10 @@ constexpr Applicability kApplicability[] = {
     {"aero.polar.table_file", "aero.polar.kind", "table"},
 };
 
+// [aero.stall.fit]: not in the schema (it is not a scalar key, nor settable by a study), read
+// and checked by CaseReader::read_stall_fit.
+constexpr std::string_view kStallFitTable = "aero.stall.fit";
+
 // ------------------------------------------------------------------------------------------
 // Reading: the parsed file, the overrides merged into it, and the provenance of every value
 // so that a message can name the file or the --set argument it came from.
@@ -477,6 +484,7 @@ class CaseReader {
   void load_polar_table(Draft& d) const;
   void resolve_cantilever(Draft& d) const;
   void load_modal_file(Draft& d) const;
+  void read_stall_fit(Draft& d) const;
   [[nodiscard]] fs::path relative_to_case(const std::string& file) const {
     fs::path path = file;
     return path.is_relative() ? fs::path(file_).parent_path() / path : path;
@@ -570,6 +578,7 @@ void CaseReader::check_table(const toml::table& table, const std::string& path) 
   for (auto&& [name, node] : table) {
     const std::string key = join_key(path, name.str());
     if (is_bare_key(name.str()) && find_spec(key) != nullptr) continue;  // type checked when read
+    if (key == kStallFitTable) continue;                                  // read_stall_fit checks it
     if (is_bare_key(name.str()) && is_section(key)) {
       if (!node.is_table()) reject(key, node, fmt::format("expected a table [{}]", key));
       check_table(*node.as_table(), key);
@@ -785,6 +794,88 @@ void CaseReader::load_modal_file(Draft& d) const {
   d.c.model.structure.modal.source = in_quotes(*d.modal_file);
 }
 
+// The covariance of the fitted stall coefficients (fit --out writes it): the names are stall
+// coefficients, each once; the covariance is k x k for k names, finite, symmetric and positive
+// semi-definite to rounding (CorrelatedNormal::IsValid, the check of the study that draws from
+// it); degrees_of_freedom, if given, an integer >= 1.
+void CaseReader::read_stall_fit(Draft& d) const {
+  const toml::node* node = lookup(root_, kStallFitTable);
+  if (node == nullptr) return;
+  const std::string t(kStallFitTable);
+  if (!node->is_table()) reject(t, *node, fmt::format("expected a table [{}] (parameters, covariance, degrees_of_freedom)", t));
+  const toml::table& table = *node->as_table();
+  for (auto&& [name, value] : table) {
+    const std::string k(name.str());
+    if (k != "parameters" && k != "covariance" && k != "degrees_of_freedom") {
+      fail(t + "." + k, fmt::format("unknown key '{}.{}' (known in [{}]: parameters, covariance, degrees_of_freedom)", t,
+                                    k, t));
+    }
+  }
+  StallFitCovariance fit;
+  const std::string parameters_key = t + ".parameters", covariance_key = t + ".covariance";
+  const toml::node* parameters = table.get("parameters");
+  if (parameters == nullptr) {
+    fail(t, fmt::format("[{}] needs parameters, the fitted coefficients (e.g. [\"r10\", \"r20\"])", t));
+  }
+  const toml::array* names = parameters->as_array();
+  if (names == nullptr || names->empty()) {
+    reject(parameters_key, *parameters, "expected a non-empty array of stall coefficient names (r10, r12, r20, r22, r30, r32)");
+  }
+  const std::array<double, 6> values = to_array(d.c.model.aero.stall);
+  CorrelatedNormal distribution;
+  for (const toml::node& n : *names) {
+    const auto* name = n.as_string();
+    const auto* it = name == nullptr ? kStallCoefficientNames.end()
+                                     : std::find(kStallCoefficientNames.begin(), kStallCoefficientNames.end(), name->get());
+    if (it == kStallCoefficientNames.end()) {
+      reject(parameters_key, *parameters,
+             fmt::format("{} is not a stall coefficient (r10, r12, r20, r22, r30, r32)", describe(n)));
+    }
+    if (std::find(fit.parameters.begin(), fit.parameters.end(), name->get()) != fit.parameters.end()) {
+      reject(parameters_key, *parameters, fmt::format("{} appears twice: each fitted coefficient is named once", describe(n)));
+    }
+    fit.parameters.push_back(name->get());
+    distribution.mean.push_back(values[static_cast<std::size_t>(it - kStallCoefficientNames.begin())]);
+  }
+  const std::size_t k = fit.parameters.size();
+  const toml::node* covariance = table.get("covariance");
+  if (covariance == nullptr) {
+    fail(t, fmt::format("[{}] needs covariance, the {} x {} covariance of the parameters", t, k, k));
+  }
+  const toml::array* rows = covariance->as_array();
+  if (rows == nullptr || rows->size() != k) {
+    reject(covariance_key, *covariance,
+           fmt::format("expected {} rows (arrays) of {} numbers, one per parameter ({} given)", k, k,
+                       rows == nullptr ? std::string("not an array") : fmt::format("{} rows", rows->size())));
+  }
+  for (std::size_t r = 0; r < k; ++r) {
+    const toml::array* row = rows->get(r)->as_array();
+    std::vector<double> numbers;
+    for (std::size_t c = 0; row != nullptr && c < row->size(); ++c) {
+      const toml::node& cell = *row->get(c);
+      if (const auto* i = cell.as_integer()) numbers.push_back(static_cast<double>(i->get()));
+      else if (const auto* f = cell.as_floating_point()) numbers.push_back(f->get());
+      else break;
+    }
+    if (row == nullptr || numbers.size() != k || row->size() != k) {
+      reject(covariance_key, *covariance, fmt::format("row {} must be an array of {} numbers (a square matrix)", r + 1, k));
+    }
+    fit.covariance.push_back(std::move(numbers));
+  }
+  distribution.covariance = fit.covariance;
+  if (std::string why; !distribution.IsValid(&why)) {
+    reject(covariance_key, *covariance, fmt::format("not a covariance: {}", why));
+  }
+  if (const toml::node* dof = table.get("degrees_of_freedom")) {
+    const auto* i = dof->as_integer();
+    if (i == nullptr || i->get() < 1 || i->get() > INT_MAX) {
+      reject(t + ".degrees_of_freedom", *dof, "must be an integer >= 1 (the residuals less the fitted coefficients)");
+    }
+    fit.degrees_of_freedom = static_cast<int>(i->get());
+  }
+  d.c.stall_fit = std::move(fit);
+}
+
 void CaseReader::load_polar_table(Draft& d) const {
   if (d.c.model.aero.polar.kind != PolarDefinition::Kind::kTable) return;
   const std::string key = "aero.polar.table_file";
@@ -820,6 +911,7 @@ Draft CaseReader::read() const {
   }
   // The physics rules: the library's, so that the file and the library accept the same models.
   if (std::string why, key; !d.c.model.Validate(&why, &key)) fail(key, why);
+  read_stall_fit(d);
   if (d.c.model.strip_theory()) {
     StripStructureResult strip = strip_structure_of(d.c.model);
     if (!strip.usable()) {

@@ -28,6 +28,14 @@ class CaseError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// [aero.stall.fit], which `fit --out` writes: the covariance of the fitted stall coefficients
+/// (docs/cases.md). The analyses ignore it; `study` draws from it (`from_fit`).
+struct StallFitCovariance {
+  std::vector<std::string> parameters;          ///< the fitted coefficients ("r10", ...), in the covariance's order
+  std::vector<std::vector<double>> covariance;  ///< symmetric, positive semi-definite (studies/sampling.hpp)
+  int degrees_of_freedom = 0;                   ///< residuals - fitted coefficients; 0: not given
+};
+
 /// A loaded, validated case. Every field not given in the file keeps the ModelDefinition /
 /// SimulationOptions / Disturbance default.
 struct Case {
@@ -43,6 +51,8 @@ struct Case {
   /// With strip theory (model.strip_theory()): strip_structure_of(model), built once by the
   /// reader (so that whatever it refuses is a case error); null otherwise.
   std::shared_ptr<const StripStructure> strip;
+  /// [aero.stall.fit], if the file has it (a fitted case).
+  std::optional<StallFitCovariance> stall_fit;
 };
 
 /// Reads the case file at `path`, applies the `key=value` overrides in order and validates the

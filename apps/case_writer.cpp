@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <filesystem>
@@ -69,9 +70,19 @@ std::string toml_value(const toml::node& node) {
   return os.str();
 }
 
+// An array of arrays (a matrix) one row a line; any other value on one line.
+std::string toml_value_lines(const toml::node& node) {
+  const toml::array* a = node.as_array();
+  const auto is_array = [](const toml::node& n) { return n.is_array(); };
+  if (a == nullptr || a->empty() || !std::all_of(a->begin(), a->end(), is_array)) return toml_value(node);
+  std::string text = "[\n";
+  for (const toml::node& row : *a) text += "  " + toml_value(row) + ",\n";
+  return text + "]";
+}
+
 void emit_table(std::ostream& os, const toml::table& table, const std::string& path) {
   for (auto&& [k, v] : table) {
-    if (!v.is_table()) os << toml_key(k.str()) << " = " << toml_value(v) << '\n';
+    if (!v.is_table()) os << toml_key(k.str()) << " = " << toml_value_lines(v) << '\n';
   }
   for (auto&& [k, v] : table) {
     if (!v.is_table()) continue;
@@ -85,13 +96,27 @@ void emit_table(std::ostream& os, const toml::table& table, const std::string& p
 
 std::string case_text_with_stall(const Case& c, const std::vector<std::string>& overrides,
                                  const OneraStallCoefficients& r, const std::string& out_path,
-                                 const std::string& header) {
+                                 const std::string& header, const StallFitCovariance* fit) {
   toml::table root = case_table(c.source_path, overrides);
   if (root.get("aero") == nullptr) root.insert("aero", toml::table{});
   toml::table& aero = *root.get("aero")->as_table();
   toml::table stall;
   const std::array<double, 6> values = to_array(r);
   for (std::size_t j = 0; j < 6; ++j) stall.insert(kStallCoefficientNames[j], values[j]);
+  if (fit != nullptr) {
+    toml::table table;
+    toml::array names, rows;
+    for (const std::string& p : fit->parameters) names.push_back(p);
+    for (const std::vector<double>& row : fit->covariance) {
+      toml::array cells;
+      for (double v : row) cells.push_back(v);
+      rows.push_back(std::move(cells));
+    }
+    table.insert("parameters", std::move(names));
+    table.insert("covariance", std::move(rows));
+    if (fit->degrees_of_freedom > 0) table.insert("degrees_of_freedom", fit->degrees_of_freedom);
+    stall.insert("fit", std::move(table));
+  }
   aero.insert_or_assign("stall", std::move(stall));
   // A polar table named relative to the input case: name it relative to the new file.
   if (toml::table* polar = aero.get("polar") != nullptr ? aero.get("polar")->as_table() : nullptr) {

@@ -155,7 +155,8 @@ int run_fit(const FitArguments& a) {
     // The plot first: if gnuplot fails, no result file is left behind either.
     if (!a.plot.empty()) plot_fitted_loops(a.plot, fit_plot(c, s, prepared));
     if (a.out.given()) {
-      const std::string text = case_text_with_stall(c, a.input.overrides, s.coefficients, a.out.path, header);
+      const StallFitCovariance fit = stall_fit_of(s);
+      const std::string text = case_text_with_stall(c, a.input.overrides, s.coefficients, a.out.path, header, &fit);
       a.out.write([&](std::ostream& os) { os << text; });
     }
     // The file must give back the fitted set exactly (read back where it is a regular file, not

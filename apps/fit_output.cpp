@@ -26,7 +26,7 @@ std::string fitted_case_header(const Case& c, const std::vector<std::string>& ov
   for (int j : s.parameters) {
     h += fmt::format(" {} {:.3g}", kStallCoefficientNames[static_cast<std::size_t>(j)], s.standard_errors[static_cast<std::size_t>(j)]);
   }
-  h += "\n";
+  h += "\n# [aero.stall.fit]: their covariance (`study` draws from it: from_fit, docs/studies.md).\n";
   if (s.model == LoopModel::kReport) {
     // The two listings' r3 differ; the set is written as fitted (docs/identification.md, 3.1).
     const OneraStallCoefficients& r = s.coefficients;
@@ -41,6 +41,18 @@ std::string fitted_case_header(const Case& c, const std::vector<std::string>& ov
     }
   }
   return h + "\n";
+}
+
+StallFitCovariance stall_fit_of(const FitSummary& s) {
+  StallFitCovariance fit;
+  for (int p : s.parameters) fit.parameters.emplace_back(kStallCoefficientNames[static_cast<std::size_t>(p)]);
+  for (Eigen::Index r = 0; r < s.covariance.rows(); ++r) {
+    std::vector<double> row;
+    for (Eigen::Index c = 0; c < s.covariance.cols(); ++c) row.push_back(s.covariance(r, c));
+    fit.covariance.push_back(std::move(row));
+  }
+  fit.degrees_of_freedom = s.degrees_of_freedom;
+  return fit;
 }
 
 /// "r10 = 0.49 +- 0.17, ..." (fixed coefficients without an error).
@@ -78,16 +90,18 @@ nlohmann::ordered_json fit_json(const FitSummary& s, const std::vector<PreparedL
         {"standard_error", free ? (ok ? Json(s.standard_errors[k]) : Json(nullptr)) : Json(0.0)}};
   }
   j["coefficients"] = coefficients;
-  Json correlation = nullptr;
-  if (ok) {
-    correlation = Json::array();
-    for (Eigen::Index r = 0; r < s.correlation.rows(); ++r) {
+  const auto matrix = [ok](const Eigen::MatrixXd& m) {
+    if (!ok) return Json(nullptr);
+    Json rows = Json::array();
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
       Json row = Json::array();
-      for (Eigen::Index c = 0; c < s.correlation.cols(); ++c) row.push_back(s.correlation(r, c));
-      correlation.push_back(row);
+      for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+      rows.push_back(row);
     }
-  }
-  j["correlation"] = correlation;
+    return rows;
+  };
+  j["correlation"] = matrix(s.correlation);
+  j["covariance"] = matrix(s.covariance);
   j["chi_square"] = s.chi_square;
   j["rms_residual_cl"] = s.rms_cl;
   j["rms_residual_cm"] = s.moment_points > 0 ? Json(s.rms_cm) : Json(nullptr);

@@ -20,11 +20,15 @@ namespace stallflutter {
 std::string fitted_case_header(const Case& c, const std::vector<std::string>& overrides, const FitSummary& s,
                                const std::vector<PreparedLoop>& loops);
 
+/// The fitted file's [aero.stall.fit]: the names of `parameters`, their covariance and the
+/// residual degrees of freedom (for a converged fit).
+StallFitCovariance stall_fit_of(const FitSummary& s);
+
 /// "r10 = 0.49 +- 0.17, ..." (fixed coefficients without an error).
 std::string fitted_coefficients_text(const FitSummary& s);
 
-/// The `fit --json` document. A fit that did not converge withholds its fitted values and errors
-/// (null). simulate_check is empty when simulate's instantaneous dC stays admissible.
+/// The `fit --json` document. A fit that did not converge withholds its fitted values, errors,
+/// correlation and covariance (null). simulate_check is empty when simulate's instantaneous dC stays admissible.
 nlohmann::ordered_json fit_json(const FitSummary& s, const std::vector<PreparedLoop>& loops,
                                 const std::string& simulate_check, double simulate_dc_max);
 

@@ -54,7 +54,7 @@ std::string header_line(const StudyDefinition& s) {
 }
 
 std::string row_line(const StudySample& s) {
-  std::string r = fmt::format("{},{}", s.index, s.ok ? "ok" : "refused");
+  std::string r = fmt::format("{},{}", s.index, s.ok ? "ok" : s.rejected() ? "rejected" : "refused");
   for (double x : s.inputs) r += "," + cell(x);
   for (double y : s.outputs) r += "," + cell(y);
   for (const std::string& o : s.outcomes) r += "," + o;
@@ -107,14 +107,45 @@ std::vector<std::string> cells_of(const std::string& row) {
   return c;
 }
 
+// Per from_fit group: its draws and how many it rejected (the rows with status "rejected"
+// whose message names the group; evaluate_study_sample attributes a rejection to one group).
+nlohmann::ordered_json from_fit_json(const StudyDefinition& study, const SamplesFile& file) {
+  nlohmann::ordered_json groups = nlohmann::ordered_json::array();
+  for (const StudyFitGroup& g : study.fit_groups) {
+    long rejected = 0;
+    const std::string quoted_prefix = quoted(g.where + ":");  // the message's cell starts so, less its closing quote
+    for (const std::string& row : file.rows) {
+      const std::vector<std::string> c = cells_of(row);
+      const std::string_view prefix(quoted_prefix.data(), quoted_prefix.size() - 1);
+      if (c.size() > 1 && c[1] == "rejected" && std::string_view(c.back()).starts_with(prefix)) ++rejected;
+    }
+    groups.push_back({{"input", g.where}, {"file", g.path}, {"parameters", g.keys},
+                      {"draws", file.rows.size()}, {"rejected", rejected}});
+  }
+  return groups;
+}
+
+std::string from_fit_text(const nlohmann::ordered_json& j) {
+  std::string s;
+  for (const auto& g : j["from_fit"]) {
+    s += fmt::format("From fit          {}: {} of {} draws rejected (inadmissible)\n", g["input"].get<std::string>(),
+                     g["rejected"].get<long>(), g["draws"].get<long>());
+  }
+  return s;
+}
+
 nlohmann::ordered_json summary_json(const StudyDefinition& study, const SamplesFile& file) {
   const std::vector<std::string> outputs = study_output_names(study.analyses);
   const std::size_t first_input = 2, first_output = first_input + study.inputs.size();
   std::vector<std::vector<double>> x(study.inputs.size()), y(outputs.size());
-  long refused = 0;
+  long refused = 0, rejected = 0;
   for (const std::string& row : file.rows) {
     const std::vector<std::string> c = cells_of(row);
     if (c.size() < first_output + outputs.size()) continue;
+    if (c[1] == "rejected") {  // not a draw of the admissible distribution: not in the statistics
+      ++rejected;
+      continue;
+    }
     if (c[1] != "ok") ++refused;
     auto value = [](const std::string& s) { return parse_double(s).value_or(NAN); };
     for (std::size_t j = 0; j < x.size(); ++j) x[j].push_back(c[1] == "ok" ? value(c[first_input + j]) : NAN);
@@ -126,6 +157,8 @@ nlohmann::ordered_json summary_json(const StudyDefinition& study, const SamplesF
   j["sampling"] = to_string(study.sampling.method);
   j["samples"] = file.rows.size();
   j["refused"] = refused;
+  j["rejected"] = rejected;
+  j["from_fit"] = from_fit_json(study, file);
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     const OutputStatistics s = output_statistics(y[k]);
@@ -157,8 +190,10 @@ nlohmann::ordered_json summary_json(const StudyDefinition& study, const SamplesF
 }
 
 std::string summary_text(const nlohmann::ordered_json& j) {
-  std::string s = fmt::format("Study             {} ({} sampling, {} samples, {} refused)\n", j["study"].get<std::string>(),
-                              j["sampling"].get<std::string>(), j["samples"].get<long>(), j["refused"].get<long>());
+  std::string s = fmt::format("Study             {} ({} sampling, {} samples, {} refused, {} rejected)\n",
+                              j["study"].get<std::string>(), j["sampling"].get<std::string>(), j["samples"].get<long>(),
+                              j["refused"].get<long>(), j["rejected"].get<long>());
+  s += from_fit_text(j);
   auto num = [](const nlohmann::ordered_json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.6g}", v.get<double>()); };
   for (const auto& [name, o] : j["outputs"].items()) {
     s += fmt::format("{:<30} mean {} +- {}, sd {}, 5/50/95 % {} / {} / {} ({} values, {} missing)\n", name, num(o["mean"]),
@@ -205,7 +240,7 @@ int run_study_here(const StudyArguments& a, StudyMpi& mpi) {
     options.threads = a.threads;
     if (mpi.active()) options.scheduler = mpi.coordinator(study.hash, a.threads);
     const UncertaintyStudyResult r = run_uncertainty_study(
-        options, study.distributions(), study_case_builder(study), [&done](long i) { return done.contains(i); },
+        options, study.sample_inputs(), study_case_builder(study), [&done](long i) { return done.contains(i); },
         [&file](const StudySample& s) { file << row_line(s) << std::flush; });
     if (!file) throw OutputError(fmt::format("--out: writing {} failed", part.string()));
     if (!r.usable()) throw SolverFailure(r.BriefReport());

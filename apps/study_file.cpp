@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <set>
 
 #include "case_file.hpp"
+#include "identification/onera_fit.hpp"
 
 namespace stallflutter {
 namespace {
@@ -102,12 +104,62 @@ Distribution distribution_of(const std::string& file, const toml::table& t, cons
   return d;
 }
 
+// `[[inputs]] from_fit = "..."`: the fitted file's [aero.stall.fit] as a correlated group,
+// its mean the file's fitted values.
+StudyFitGroup fit_group_of(const std::string& file, const toml::table& t, const std::string& where) {
+  StudyFitGroup g;
+  const auto name = t["from_fit"].value<std::string>();
+  if (!name) throw CaseError(fmt::format("{}: {}.from_fit must be a string, the fitted case file", file, where));
+  for (const auto& [key, node] : t) {
+    if (key.str() != "from_fit") {
+      throw CaseError(fmt::format("{}: {}.from_fit = \"{}\" and {}.{} are both given: a from_fit input draws the "
+                                  "fitted coefficients from the fit's covariance and takes no other key (key, "
+                                  "distribution, ...)",
+                                  file, where, *name, where, key.str()));
+    }
+  }
+  const std::filesystem::path fitted(*name);
+  g.path = fitted.is_absolute() ? fitted.string()
+                                : (std::filesystem::path(file).parent_path() / fitted).lexically_normal().string();
+  g.where = fmt::format("{} (from_fit = \"{}\")", where, *name);
+  Case c;
+  try {
+    c = load_case(g.path);
+  } catch (const CaseError& e) {
+    throw CaseError(fmt::format("{}: {}.from_fit = \"{}\": the fitted file does not load: {}", file, where, *name,
+                                e.what()));
+  }
+  if (!c.stall_fit) {
+    throw CaseError(fmt::format("{}: {}.from_fit = \"{}\": {} has no [aero.stall.fit] table (the covariance of the "
+                                "fitted coefficients): write it with `stallflutter fit ... --out`",
+                                file, where, *name, g.path));
+  }
+  const std::array<double, 6> fitted_values = to_array(c.model.aero.stall);
+  for (const std::string& p : c.stall_fit->parameters) {
+    const auto* it = std::find(kStallCoefficientNames.begin(), kStallCoefficientNames.end(), p);
+    g.keys.push_back("aero.stall." + p);
+    g.distribution.mean.push_back(fitted_values[static_cast<std::size_t>(it - kStallCoefficientNames.begin())]);
+  }
+  g.distribution.covariance = c.stall_fit->covariance;
+  if (std::string why; !g.distribution.IsValid(&why)) {
+    throw CaseError(fmt::format("{}: {}.from_fit = \"{}\": {}", file, where, *name, why));
+  }
+  return g;
+}
+
 }  // namespace
 
-std::vector<Distribution> StudyDefinition::distributions() const {
-  std::vector<Distribution> d;
-  for (const StudyInputKey& i : inputs) d.push_back(i.distribution);
-  return d;
+SampleInputs StudyDefinition::sample_inputs() const {
+  SampleInputs s;
+  for (std::size_t j = 0; j < inputs.size(); ++j) {
+    const int g = inputs[j].group;
+    if (g < 0) {
+      s.add(inputs[j].distribution);
+    } else if (j == 0 || inputs[j - 1].group != g) {
+      s.add(fit_groups[static_cast<std::size_t>(g)].distribution, fit_groups[static_cast<std::size_t>(g)].where);
+    }
+  }
+  return s;
 }
 
 StudyDefinition load_study(const std::string& path) {
@@ -176,17 +228,41 @@ StudyDefinition load_study(const std::string& path) {
     throw CaseError(fmt::format("{}: inputs is empty: give at least one [[inputs]] table (key, distribution, ...)", path));
   }
   const std::vector<std::string> keys = known_keys();
+  std::vector<std::string> given_by;  // per input: the entry that gave it, for the twice-given message
+  std::string fit_bytes;
   for (std::size_t j = 0; j < inputs->size(); ++j) {
     const toml::table* t = (*inputs)[j].as_table();
     const std::string where = fmt::format("inputs[{}]", j + 1);
     if (t == nullptr) throw CaseError(fmt::format("{}: {} must be a table", path, where));
-    StudyInputKey input;
-    input.key = (*t)["key"].value_or(std::string());
-    if (std::find(keys.begin(), keys.end(), input.key) == keys.end()) {
-      throw CaseError(fmt::format("{}: {}.key = '{}' is not a case key (docs/cases.md lists them)", path, where, input.key));
+    std::vector<StudyInputKey> entry;
+    std::string entry_name;
+    if (t->contains("from_fit")) {
+      StudyFitGroup g = fit_group_of(path, *t, where);
+      fit_bytes += read_bytes(g.path, "fitted case file");
+      for (const std::string& k : g.keys) entry.push_back({k, Distribution{}, static_cast<int>(s.fit_groups.size())});
+      entry_name = g.where;
+      s.fit_groups.push_back(std::move(g));
+    } else {
+      StudyInputKey input;
+      input.key = (*t)["key"].value_or(std::string());
+      if (std::find(keys.begin(), keys.end(), input.key) == keys.end()) {
+        throw CaseError(
+            fmt::format("{}: {}.key = '{}' is not a case key (docs/cases.md lists them)", path, where, input.key));
+      }
+      input.distribution = distribution_of(path, *t, where);
+      entry.push_back(std::move(input));
+      entry_name = where;
     }
-    input.distribution = distribution_of(path, *t, where);
-    s.inputs.push_back(std::move(input));
+    for (StudyInputKey& input : entry) {
+      for (std::size_t k = 0; k < s.inputs.size(); ++k) {
+        if (s.inputs[k].key == input.key) {
+          throw CaseError(fmt::format("{}: {} gives {}, which {} gives already: each case key is one input", path,
+                                      entry_name, input.key, given_by[k]));
+        }
+      }
+      s.inputs.push_back(std::move(input));
+      given_by.push_back(entry_name);
+    }
   }
   UncertaintyStudyOptions options;
   options.sampling = s.sampling;
@@ -195,7 +271,8 @@ StudyDefinition load_study(const std::string& path) {
 
   // The base case must load as it is: its errors are the study's.
   (void)load_case(s.case_path, s.case_overrides);
-  s.hash = fmt::format("{:016x}", fnv1a(fnv1a(0xCBF29CE484222325ULL, text), read_bytes(s.case_path, "case file")));
+  s.hash = fmt::format("{:016x}", fnv1a(fnv1a(fnv1a(0xCBF29CE484222325ULL, text), read_bytes(s.case_path, "case file")),
+                                        fit_bytes));
   return s;
 }
 
@@ -203,7 +280,7 @@ StudyCaseBuilder study_case_builder(const StudyDefinition& study) {
   return [study](const std::vector<double>& inputs, StudyCase* out, std::string* why) {
     std::vector<std::string> overrides = study.case_overrides;
     for (std::size_t j = 0; j < inputs.size() && j < study.inputs.size(); ++j) {
-      overrides.push_back(fmt::format("{}={:.17g}", study.inputs[j].key, inputs[j]));
+      if (!std::isnan(inputs[j])) overrides.push_back(fmt::format("{}={:.17g}", study.inputs[j].key, inputs[j]));
     }
     try {
       const Case c = load_case(study.case_path, overrides);

@@ -90,6 +90,7 @@ std::string pack_study_sample(const StudySample& s) {
   put<std::uint64_t>(b, s.outcomes.size());
   for (const std::string& o : s.outcomes) put_text(b, o);
   put_text(b, s.message);
+  put<std::int32_t>(b, s.rejected_group);
   return b;
 }
 
@@ -107,6 +108,7 @@ std::optional<StudySample> unpack_study_sample(std::string_view bytes) {
   s.outcomes.resize(u.count(sizeof(std::uint64_t)));
   for (std::string& o : s.outcomes) o = u.text();
   s.message = u.text();
+  s.rejected_group = u.get<std::int32_t>();
   if (!u.ok || u.at != bytes.size()) return std::nullopt;
   return s;
 }
@@ -386,8 +388,8 @@ int StudyMpi::rank() const { return state_->rank; }
 int StudyMpi::run_worker(const std::string& study_path, int threads) {
   try {
     const StudyDefinition study = load_study(study_path);
-    const std::vector<Distribution> inputs = study.distributions();
-    const SampleDesign design(static_cast<int>(inputs.size()), study.sampling);
+    const SampleInputs inputs = study.sample_inputs();
+    const SampleDesign design(inputs.dimension(), study.sampling);
     if (!design.usable()) throw UsageError(fmt::format("{}: {}", study_path, design.message()));
     const StudyCaseBuilder build = study_case_builder(study);
     const int slots = threads > 0 ? threads : 1;

@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <boost/math/distributions/normal.hpp>
 #include <boost/random/sobol.hpp>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "numerics/option_checks.hpp"
@@ -245,10 +247,143 @@ std::vector<double> SampleDesign::point(long i) const {
   return u;
 }
 
-std::vector<double> sample_inputs(const SampleDesign& design, const std::vector<Distribution>& distributions, long i) {
-  std::vector<double> x = design.point(i);
-  for (std::size_t j = 0; j < x.size() && j < distributions.size(); ++j) x[j] = distributions[j].quantile(x[j]);
+bool CorrelatedNormal::IsValid(std::string* why) const {
+  const std::size_t k = mean.size();
+  if (k == 0) return refuse(why, "CorrelatedNormal: mean must hold at least one value");
+  for (std::size_t i = 0; i < k; ++i) {
+    if (!finite(mean[i])) return refuse(why, fmt::format("CorrelatedNormal: mean[{}] = {} must be finite", i + 1, mean[i]));
+  }
+  if (covariance.size() != k) {
+    return refuse(why, fmt::format("CorrelatedNormal: covariance has {} rows; it must be {} x {} like the mean",
+                                   covariance.size(), k, k));
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    if (covariance[i].size() != k) {
+      return refuse(why, fmt::format("CorrelatedNormal: covariance row {} has {} values; it must have {} (square)", i + 1,
+                                     covariance[i].size(), k));
+    }
+    for (std::size_t j = 0; j < k; ++j) {
+      if (!finite(covariance[i][j])) {
+        return refuse(why, fmt::format("CorrelatedNormal: covariance[{}][{}] = {} must be finite", i + 1, j + 1,
+                                       covariance[i][j]));
+      }
+    }
+    if (covariance[i][i] < 0.0) {
+      return refuse(why, fmt::format("CorrelatedNormal: covariance[{}][{}] = {} is a variance: it must be >= 0", i + 1,
+                                     i + 1, covariance[i][i]));
+    }
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    for (std::size_t j = i + 1; j < k; ++j) {
+      const double scale = std::sqrt(covariance[i][i] * covariance[j][j]);
+      if (std::abs(covariance[i][j] - covariance[j][i]) > kCovarianceTolerance * scale) {
+        return refuse(why, fmt::format("CorrelatedNormal: covariance[{}][{}] = {} and covariance[{}][{}] = {} differ: "
+                                       "the covariance must be symmetric (to {:g} of sqrt(C_ii C_jj))",
+                                       i + 1, j + 1, covariance[i][j], j + 1, i + 1, covariance[j][i],
+                                       kCovarianceTolerance));
+      }
+    }
+  }
+  Eigen::MatrixXd c(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k));
+  for (std::size_t i = 0; i < k; ++i) {
+    for (std::size_t j = 0; j < k; ++j) {
+      c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = 0.5 * (covariance[i][j] + covariance[j][i]);
+    }
+  }
+  const Eigen::VectorXd lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(c, Eigen::EigenvaluesOnly).eigenvalues();
+  if (lambda.minCoeff() < -kCovarianceTolerance * std::max(lambda.maxCoeff(), 0.0)) {
+    return refuse(why, fmt::format("CorrelatedNormal: the covariance has the eigenvalue {:.6g} (the largest is {:.6g}): "
+                                   "it must be positive semi-definite",
+                                   lambda.minCoeff(), lambda.maxCoeff()));
+  }
+  return true;
+}
+
+std::vector<double> CorrelatedNormal::factor() const {
+  if (!IsValid(nullptr)) return {};
+  const auto k = static_cast<Eigen::Index>(mean.size());
+  Eigen::MatrixXd c(k, k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (Eigen::Index j = 0; j < k; ++j) {
+      c(i, j) = 0.5 * (covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] +
+                       covariance[static_cast<std::size_t>(j)][static_cast<std::size_t>(i)]);
+    }
+  }
+  Eigen::MatrixXd l;
+  const Eigen::LLT<Eigen::MatrixXd> cholesky(c);
+  if (cholesky.info() == Eigen::Success) {
+    l = cholesky.matrixL();
+  } else {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(c);
+    Eigen::VectorXd lambda = eigen.eigenvalues();
+    const double zero = static_cast<double>(k) * std::numeric_limits<double>::epsilon() * std::max(lambda.maxCoeff(), 0.0);
+    for (Eigen::Index j = 0; j < k; ++j) lambda(j) = lambda(j) > zero ? std::sqrt(lambda(j)) : 0.0;
+    l = eigen.eigenvectors() * lambda.asDiagonal();
+  }
+  std::vector<double> out(static_cast<std::size_t>(k * k));
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (Eigen::Index j = 0; j < k; ++j) out[static_cast<std::size_t>(i * k + j)] = l(i, j);
+  }
+  return out;
+}
+
+SampleInputs::SampleInputs(const std::vector<Distribution>& scalars) {
+  for (const Distribution& d : scalars) add(d);
+}
+SampleInputs::SampleInputs(std::initializer_list<Distribution> scalars) {
+  for (const Distribution& d : scalars) add(d);
+}
+
+void SampleInputs::add(const Distribution& distribution) {
+  kinds_.push_back(-1);
+  scalars_.push_back(distribution);
+}
+
+void SampleInputs::add(const CorrelatedNormal& group, const std::string& name) {
+  const int index = static_cast<int>(correlated_.size());
+  correlated_.push_back({group, group.factor()});
+  groups_.push_back({kinds_.size(), group.mean.size(), name});
+  for (std::size_t j = 0; j < group.mean.size(); ++j) {
+    kinds_.push_back(index);
+    scalars_.emplace_back();
+  }
+}
+
+bool SampleInputs::IsValid(std::string* why) const {
+  for (std::size_t j = 0; j < kinds_.size(); ++j) {
+    std::string reason;
+    if (kinds_[j] < 0 && !scalars_[j].IsValid(&reason)) return refuse(why, fmt::format("input {}: {}", j + 1, reason));
+  }
+  for (std::size_t g = 0; g < correlated_.size(); ++g) {
+    if (std::string reason; !correlated_[g].group.IsValid(&reason)) {
+      return refuse(why, fmt::format("{}: {}", groups_[g].name, reason));
+    }
+  }
+  return true;
+}
+
+std::vector<double> SampleInputs::values(const std::vector<double>& u) const {
+  std::vector<double> x(kinds_.size(), NAN);
+  for (std::size_t j = 0; j < kinds_.size() && j < u.size(); ++j) {
+    if (kinds_[j] < 0) x[j] = scalars_[j].quantile(u[j]);
+  }
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    const Group& group = groups_[g];
+    const std::vector<double>& l = correlated_[g].factor;
+    if (l.size() != group.size * group.size || group.first + group.size > u.size()) continue;
+    std::vector<double> z(group.size);
+    for (std::size_t j = 0; j < group.size; ++j) z[j] = standard_normal_quantile(u[group.first + j]);
+    for (std::size_t r = 0; r < group.size; ++r) {
+      double v = correlated_[g].group.mean[r];
+      for (std::size_t c = 0; c < group.size; ++c) v += l[r * group.size + c] * z[c];
+      x[group.first + r] = v;
+    }
+  }
   return x;
+}
+
+std::vector<double> sample_inputs(const SampleDesign& design, const SampleInputs& inputs, long i) {
+  return inputs.values(design.point(i));
 }
 
 }  // namespace stallflutter

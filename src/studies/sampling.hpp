@@ -7,8 +7,13 @@
 /// input; input j of sample i is quantile_j(u_ij), the inverse of input j's distribution
 /// function. Sample i depends on the seed, the method, the sample count and i only, never on
 /// which thread or process draws it, so that a study gives the same samples however it runs.
+///
+/// A correlated normal group (CorrelatedNormal: the ONERA coefficients of a fit, `from_fit`)
+/// takes k consecutive coordinates u of the point: z_j = Phi^-1(u_j), then x = mean + L z with
+/// L L^T the group's covariance (docs/studies.md, "from_fit").
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -41,6 +46,67 @@ struct Distribution {
   /// The distribution's mean and variance in closed form.
   [[nodiscard]] double expected_value() const;
   [[nodiscard]] double variance() const;
+};
+
+/// The multivariate normal N(mean, covariance) of k inputs drawn together (the coefficients of
+/// a least-squares fit and their covariance).
+struct CorrelatedNormal {
+  std::vector<double> mean;                     ///< k >= 1 values, finite
+  std::vector<std::vector<double>> covariance;  ///< k rows of k, finite, symmetric, positive semi-definite
+
+  /// Symmetric to rounding: |C_ij - C_ji| <= kCovarianceTolerance sqrt(C_ii C_jj); positive
+  /// semi-definite to rounding: every eigenvalue of (C + C^T)/2 >= -kCovarianceTolerance times
+  /// the largest. A file written with 17 digits is symmetric and semi-definite to about 1e-16;
+  /// 1e-9 also admits a matrix copied by hand to 10 digits while refusing one that is not a
+  /// covariance (a correlation above 1 by more than that). *why names the field and the entry.
+  [[nodiscard]] bool IsValid(std::string* why) const;
+
+  /// L (row-major k x k) with L L^T = (C + C^T)/2: Cholesky's lower factor when the
+  /// covariance is positive definite; otherwise (semi-definite: an exactly correlated pair, a
+  /// zero variance) V diag(sqrt(lambda)) from the eigen-decomposition, the eigenvalues below
+  /// k eps lambda_max (zero to rounding, or negative by rounding) set to zero, so that the
+  /// draws lie in the covariance's range. For a valid group (IsValid).
+  [[nodiscard]] std::vector<double> factor() const;
+};
+inline constexpr double kCovarianceTolerance = 1e-9;
+
+/// The uncertain inputs of a study: scalar inputs (one coordinate of the design each) and
+/// correlated normal groups (k coordinates each), in the order of their coordinates.
+class SampleInputs {
+ public:
+  SampleInputs() = default;
+  SampleInputs(const std::vector<Distribution>& scalars);  // NOLINT(google-explicit-constructor): a list of scalars is inputs
+  SampleInputs(std::initializer_list<Distribution> scalars);
+
+  /// The next coordinate: one scalar input.
+  void add(const Distribution& distribution);
+  /// The next k = group.mean.size() coordinates, drawn together; `name` says where the group
+  /// comes from in messages (e.g. `inputs[2] (from_fit = "fitted.toml")`).
+  void add(const CorrelatedNormal& group, const std::string& name);
+
+  /// The coordinates of a correlated group among the inputs.
+  struct Group {
+    std::size_t first = 0, size = 0;
+    std::string name;
+  };
+  [[nodiscard]] const std::vector<Group>& groups() const { return groups_; }
+  /// The number of coordinates (the design's dimension).
+  [[nodiscard]] int dimension() const { return static_cast<int>(kinds_.size()); }
+
+  /// Every distribution and group is valid; *why names the input (1-based coordinate or group).
+  [[nodiscard]] bool IsValid(std::string* why) const;
+  /// The inputs at the unit-cube point u (dimension() coordinates in (0, 1)).
+  [[nodiscard]] std::vector<double> values(const std::vector<double>& u) const;
+
+ private:
+  struct Correlated {
+    CorrelatedNormal group;
+    std::vector<double> factor;  // L, row-major
+  };
+  std::vector<int> kinds_;  // per coordinate: -1 scalar (scalars_[j]), else the index of its group
+  std::vector<Distribution> scalars_;  // per coordinate (unused for group coordinates)
+  std::vector<Correlated> correlated_;
+  std::vector<Group> groups_;
 };
 
 enum class SamplingMethod {
@@ -88,7 +154,8 @@ class SampleDesign {
   std::vector<double> points_;  // row-major size() x dimension_ (Latin hypercube, Sobol)
 };
 
-/// The inputs of sample i: distributions[j].quantile(design.point(i)[j]).
-std::vector<double> sample_inputs(const SampleDesign& design, const std::vector<Distribution>& distributions, long i);
+/// The inputs of sample i: inputs.values(design.point(i)) (a scalar input j:
+/// quantile_j(u_ij)).
+std::vector<double> sample_inputs(const SampleDesign& design, const SampleInputs& inputs, long i);
 
 }  // namespace stallflutter

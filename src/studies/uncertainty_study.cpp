@@ -56,14 +56,57 @@ std::string UncertaintyStudyResult::BriefReport() const {
   return fmt::format("Uncertainty study {}: {} ({} samples run)", to_string(termination), message, samples_run);
 }
 
-StudySample evaluate_study_sample(long i, const SampleDesign& design, const std::vector<Distribution>& inputs,
+namespace {
+
+// check_admissibility of the case's aerodynamics (on the default two-mode structure, as the
+// strip run asks it: the stall oscillator depends on the aerodynamics alone).
+std::string stall_admissibility(const StudyCase& c) {
+  ModelDefinition aero_only;
+  aero_only.aero = c.model.aero;
+  aero_only.aero.spanwise = SpanwiseKind::kReferenceStation;
+  return check_admissibility(aero_only, c.simulation);
+}
+
+// A sample's draw rejected by one of the correlated groups, or -1 (and *why empty).
+int rejecting_group(const std::vector<double>& x, const SampleInputs& inputs, const StudyCaseBuilder& build,
+                    std::string* why) {
+  for (std::size_t g = 0; g < inputs.groups().size(); ++g) {
+    if (std::string reason = rejected_draw_reason(x, inputs.groups()[g], build); !reason.empty()) {
+      *why = fmt::format("{}: draw rejected: {}", inputs.groups()[g].name, reason);
+      return static_cast<int>(g);
+    }
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::string rejected_draw_reason(const std::vector<double>& inputs, const SampleInputs::Group& group,
+                                 const StudyCaseBuilder& build) {
+  std::vector<double> alone(inputs.size(), NAN);
+  for (std::size_t j = group.first; j < group.first + group.size && j < inputs.size(); ++j) alone[j] = inputs[j];
+  StudyCase c;
+  if (std::string why; !build(alone, &c, &why)) return why;
+  return stall_admissibility(c);
+}
+
+StudySample evaluate_study_sample(long i, const SampleDesign& design, const SampleInputs& inputs,
                                   const StudyCaseBuilder& build, const StudyAnalyses& analyses) {
   StudySample s;
   s.index = i;
   s.inputs = sample_inputs(design, inputs, i);
   s.outputs.assign(study_output_names(analyses).size(), NAN);
   StudyCase c;
-  if (std::string why; !build(s.inputs, &c, &why)) {
+  std::string why;
+  const bool built = build(s.inputs, &c, &why);
+  if (!inputs.groups().empty() && (!built || !stall_admissibility(c).empty())) {
+    if (std::string reason; (s.rejected_group = rejecting_group(s.inputs, inputs, build, &reason)) >= 0) {
+      s.message = reason;
+      s.outcomes.assign(analyses.lco_speeds_m_s.size(), "rejected");
+      return s;
+    }
+  }
+  if (!built) {
     s.message = why;
     s.outcomes.assign(analyses.lco_speeds_m_s.size(), "refused");
     return s;
@@ -105,18 +148,13 @@ StudySample evaluate_study_sample(long i, const SampleDesign& design, const std:
 }
 
 UncertaintyStudyResult run_uncertainty_study(const UncertaintyStudyOptions& options,
-                                             const std::vector<Distribution>& inputs, const StudyCaseBuilder& build,
+                                             const SampleInputs& inputs, const StudyCaseBuilder& build,
                                              const std::function<bool(long)>& skip,
                                              const std::function<void(const StudySample&)>& emit) {
   UncertaintyStudyResult result;
   if (!options.IsValid(&result.message)) return result;
-  for (std::size_t j = 0; j < inputs.size(); ++j) {
-    if (std::string why; !inputs[j].IsValid(&why)) {
-      result.message = fmt::format("input {}: {}", j + 1, why);
-      return result;
-    }
-  }
-  const SampleDesign design(static_cast<int>(inputs.size()), options.sampling);
+  if (!inputs.IsValid(&result.message)) return result;
+  const SampleDesign design(inputs.dimension(), options.sampling);
   if (!design.usable()) {
     result.message = design.message();
     return result;

@@ -30,8 +30,9 @@ struct StudyCase {
   double max_step_s = 0.0;       ///< simulation.max_step_s of the case (0: no bound)
 };
 
-/// Builds sample inputs' case: the base case with input j set to inputs[j]. False (with *why,
-/// one sentence naming the key and the value) when the case is refused.
+/// Builds sample inputs' case: the base case with input j set to inputs[j] (a NaN input is not
+/// set: the base case's value stays). False (with *why, one sentence naming the key and the
+/// value) when the case is refused.
 using StudyCaseBuilder = std::function<bool(const std::vector<double>& inputs, StudyCase* study_case, std::string* why)>;
 
 /// What every sample computes.
@@ -89,11 +90,26 @@ struct StudySample {
   bool ok = false;
   std::string message;                ///< empty if ok; else why (the case's refusal)
   std::vector<double> outputs;        ///< study_output_names order
-  std::vector<std::string> outcomes;  ///< per speed: to_string(Outcome) ("refused" if !ok)
+  std::vector<std::string> outcomes;  ///< per speed: to_string(Outcome) ("refused", "rejected" if !ok)
+  /// !ok because the draw of correlated group g (SampleInputs::groups()) is inadmissible: a
+  /// *rejected* draw (rejected_draw_reason), not a refused sample; -1 otherwise.
+  int rejected_group = -1;
+
+  [[nodiscard]] bool rejected() const { return rejected_group >= 0; }
 };
 
-/// The sample's analyses on `design`'s point i (sample_inputs) through `build`.
-StudySample evaluate_study_sample(long i, const SampleDesign& design, const std::vector<Distribution>& inputs,
+/// Why the draw of a correlated group is inadmissible, empty if it is not. A sample whose case
+/// is refused or whose stall set is inadmissible is tested group by group: group g's draw
+/// alone on the base case (the other inputs NaN: not set); the first group whose case `build`
+/// refuses, or whose ONERA set check_admissibility refuses (the stall oscillator not damped by
+/// itself up to the case's alpha limit, as `simulate` decides), rejects the sample.
+std::string rejected_draw_reason(const std::vector<double>& inputs, const SampleInputs::Group& group,
+                                 const StudyCaseBuilder& build);
+
+/// The sample's analyses on `design`'s point i (sample_inputs) through `build`. With
+/// correlated groups, a draw one of them makes inadmissible is rejected (rejected_draw_reason)
+/// and not analysed.
+StudySample evaluate_study_sample(long i, const SampleDesign& design, const SampleInputs& inputs,
                                   const StudyCaseBuilder& build, const StudyAnalyses& analyses);
 
 enum class StudyTermination {
@@ -117,7 +133,7 @@ struct UncertaintyStudyResult {
 /// study's samples already written), handing each to `emit` on the calling thread in index
 /// order. An exception from build, the analyses or emit stops the study and is rethrown.
 UncertaintyStudyResult run_uncertainty_study(const UncertaintyStudyOptions& options,
-                                             const std::vector<Distribution>& inputs, const StudyCaseBuilder& build,
+                                             const SampleInputs& inputs, const StudyCaseBuilder& build,
                                              const std::function<bool(long)>& skip,
                                              const std::function<void(const StudySample&)>& emit);
 
