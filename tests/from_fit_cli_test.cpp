@@ -93,10 +93,11 @@ TEST_F(FromFitCliTest, TheCaseReaderRefusesAFitTableThatIsNotACovariance) {
       EXPECT_THAT(e.what(), ::testing::HasSubstr(path("bad.toml")));
     }
   };
-  refused_with("parameters = [\"r10\"", "parameters = [\"r11\"", "aero.stall.fit.parameters = [\"r11\"");
+  refused_with("parameters = [\"r10\"", "parameters = [\"r11\"", "aero.stall.fit.parameters = [ 'r11', 'r12'");
   refused_with("parameters = [\"r10\", \"r12\"", "parameters = [\"r10\", \"r10\"", "\"r10\" appears twice");
-  refused_with("covariance = [\n  [0.", "covariance = [\n  [1.", "aero.stall.fit.covariance = ");
-  refused_with("covariance = [\n  [0.", "covariance = [\n  [1.", "must be symmetric");
+  // C_12 = 0.5 against C_21 = -0.0215: not symmetric.
+  refused_with(", -0.021481263323916307,", ", 0.5,", "aero.stall.fit.covariance = ");
+  refused_with(", -0.021481263323916307,", ", 0.5,", "covariance[1][2] = 0.5 and covariance[2][1] = -0.02148126332391631 differ");
   refused_with("degrees_of_freedom = 51", "degrees_of_freedom = 0", "aero.stall.fit.degrees_of_freedom = 0");
   refused_with("degrees_of_freedom = 51", "degrees_of_freedom = 51\nsigma = 1", "unknown key 'aero.stall.fit.sigma'");
   refused_with("parameters = [\"r10\", \"r12\", \"r20\", \"r22\", \"r30\", \"r32\"]",
@@ -148,6 +149,7 @@ TEST_F(FromFitCliTest, BadFromFitEntriesAreRefusedWithTheFileTheKeyAndTheValue) 
   run_failing({"study", study(4, "\n[[inputs]]\nkey = \"aero.stall.r20\"\ndistribution = \"uniform\"\nlower = 0.2\nupper = 0.3\n")},
               2, "study.toml: inputs[2] gives aero.stall.r20, which inputs[1] (from_fit = \"fitted.toml\") gives already");
   std::filesystem::copy_file(shipped_case("stall-flutter-lco.toml"), path("plain.toml"));
+  (void)study(4);
   std::ofstream(path("study.toml"), std::ios::app) << "\n[[inputs]]\nfrom_fit = \"plain.toml\"\n";
   run_failing({"study", path("study.toml")}, 2,
               "study.toml: inputs[2].from_fit = \"plain.toml\": " + path("plain.toml") + " has no [aero.stall.fit] table");
