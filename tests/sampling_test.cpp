@@ -322,7 +322,9 @@ TEST(CorrelatedNormal, TheFactorIsCholeskysForAPositiveDefiniteCovariance) {
   ASSERT_EQ(l.size(), 9u);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      if (j > i) EXPECT_EQ(l[i * 3 + j], 0.0) << "lower triangular";
+      if (j > i) {
+        EXPECT_EQ(l[i * 3 + j], 0.0) << "lower triangular";
+      }
       double llt = 0.0;
       for (int k = 0; k < 3; ++k) llt += l[i * 3 + k] * l[j * 3 + k];
       EXPECT_NEAR(llt, g.covariance[i][j], 1e-14 * 4.0) << i << j;  // rounding of entries of size <= 4
