@@ -2,7 +2,8 @@
 // reader reads it back as the fit's JSON printed it, or refuses a table that is not a
 // covariance; `study` draws `from_fit` inputs from it, records the inadmissible draws as
 // rejected rows and counts them, gives the same file with one or two threads, and refuses bad
-// from_fit entries with the file, the key and the value (issue 14).
+// from_fit entries with the file, the key and the value; the shipped fitted case is what the
+// shipped fit writes (issue 14).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -17,6 +18,8 @@
 
 #include "case_file.hpp"
 #include "cli_runner.hpp"
+#include "identification/onera_fit.hpp"
+#include "study_file.hpp"
 #include "study_mpi.hpp"
 
 namespace {
@@ -155,6 +158,30 @@ TEST_F(FromFitCliTest, BadFromFitEntriesAreRefusedWithTheFileTheKeyAndTheValue) 
               "study.toml: inputs[2].from_fit = \"plain.toml\": " + path("plain.toml") + " has no [aero.stall.fit] table");
   run_failing({"study", study(4, "\n[[inputs]]\nfrom_fit = \"missing.toml\"\n")}, 2,
               "study.toml: inputs[2].from_fit = \"missing.toml\": the fitted file does not load: cannot open case file");
+}
+
+TEST_F(FromFitCliTest, TheShippedFittedCaseIsWhatTheShippedFitWritesAndItsStudyDrawsAllSix) {
+  // cases/mcalister-fitted.toml's header gives the command that made it: run again, the same
+  // coefficients and covariance (to 1e-9 relative, the documented fit's agreement across
+  // builds, docs/identification.md 5.3).
+  fit_mcalister();
+  const stallflutter::Case shipped = stallflutter::load_case(shipped_case("mcalister-fitted.toml"));
+  const stallflutter::Case again = stallflutter::load_case(path("fitted.toml"));
+  ASSERT_TRUE(shipped.stall_fit && again.stall_fit);
+  EXPECT_EQ(shipped.stall_fit->parameters, again.stall_fit->parameters);
+  EXPECT_EQ(shipped.stall_fit->degrees_of_freedom, 51);
+  const auto a = stallflutter::to_array(shipped.model.aero.stall), b = stallflutter::to_array(again.model.aero.stall);
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_NEAR(a[k], b[k], 1e-9 * std::abs(b[k])) << k;
+  for (std::size_t r = 0; r < 6; ++r) {
+    for (std::size_t c = 0; c < 6; ++c) {
+      const double v = again.stall_fit->covariance[r][c];
+      EXPECT_NEAR(shipped.stall_fit->covariance[r][c], v, 1e-9 * std::abs(v) + 1e-15) << r << "," << c;
+    }
+  }
+  const stallflutter::StudyDefinition study = stallflutter::load_study(shipped_case("study-mcalister-fit.toml"));
+  ASSERT_EQ(study.fit_groups.size(), 1u);
+  EXPECT_EQ(study.sample_inputs().dimension(), 6);
+  EXPECT_EQ(study.inputs.front().key, "aero.stall.r10");
 }
 
 TEST(StudySamplePacking, ARejectedSampleKeepsItsGroupThroughMpisBytes) {
