@@ -171,8 +171,11 @@ enum Tag : int { kRequest = 1, kResult = 2, kError = 3, kAssign = 4 };
 // How long the main threads wait for a local sample to finish before they look for messages
 // again: MPI's blocking calls spin, which on a machine with as many ranks as cores would take a
 // core from the samples. A finished local sample wakes them at once; a message waits up to
-// this, which costs no worker time since every worker holds one index more than its threads.
-constexpr std::chrono::microseconds kIdleWait{1000};
+// this, which costs no worker time since every worker holds one index more than its threads
+// (a sample takes tens of milliseconds). Each wake costs an MPI progress call and a context
+// switch: bench/study_scaling.sh measured 2 ranks at +5.6 % over 2 threads with 1 ms, +3.4 % with
+// 10 ms.
+constexpr std::chrono::microseconds kIdleWait{10000};
 
 struct Message {
   int source = 0;
