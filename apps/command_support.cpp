@@ -23,7 +23,9 @@ namespace stallflutter {
 namespace {
 
 int report(std::string_view message, int exit_code) {
-  std::cerr << "error: " << message << '\n';
+  // One write of the whole line: under mpirun, Open MPI's own note on the abort that follows
+  // goes to the same terminal and must not land inside it.
+  std::cerr << fmt::format("error: {}\n", message) << std::flush;
   return exit_code;
 }
 
