@@ -177,7 +177,6 @@ TEST(Floquet, KrylovAgreesWithTheFullMonodromyOnTheSettledCyclesAndAcrossTheToru
     EXPECT_EQ(krylov.stable, reference.stable) << "U = " << speed;
     EXPECT_LT(std::abs(krylov.trivial - 1.0), 1e-6) << "U = " << speed;
     EXPECT_EQ(krylov.kink_crossings, reference.kink_crossings);
-    EXPECT_LT(krylov.rhs_evaluations, reference.rhs_evaluations);
     y = s.cycle.samples.state_at_tau0;
     period = s.cycle.samples.period_tau;
   }

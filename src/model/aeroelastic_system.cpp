@@ -175,6 +175,78 @@ bool AeroelasticSystem::rhs(double tau, std::span<const double> y, std::span<dou
   return Eigen::Map<const Eigen::VectorXd>(ydot.data(), static_cast<Eigen::Index>(size_)).allFinite();
 }
 
+void AeroelasticSystem::jacobian(double tau, std::span<const double> y, std::span<double> jacobian) const {
+  Derived r;
+  evaluate(tau, y, r);
+  const auto n = static_cast<Eigen::Index>(size_);
+  Eigen::Map<Eigen::MatrixXd> j(jacobian.data(), n, n);
+  j.setZero();
+  const std::size_t l = index_cl2(), m = index_cm2();
+  // q' = v.
+  j(0, 2) = 1.0;
+  j(1, 3) = 1.0;
+  // The accelerations: linear in q, v, the lag loads and the stall parts, plus the springs'
+  // K_ii (c2 q_i^2 + c3 q_i^3) (derivative 2 c2 q_i + 3 c3 q_i^2) and freeplay's linear term.
+  Eigen::Matrix<double, 2, Eigen::Dynamic> acc(2, n);
+  acc.setZero();
+  acc.block<2, 2>(0, 0) = acc_per_q_;
+  acc.block<2, 2>(0, 2) = acc_per_v_;
+  for (std::size_t k = 0; k < lag_poles(); ++k) {
+    for (int i = 0; i < 2; ++i) acc.col(static_cast<Eigen::Index>(index_lag(k, i))) = effective_mass_inverse_.col(i);
+  }
+  acc.col(static_cast<Eigen::Index>(l)) = acc_per_cl2_;
+  acc.col(static_cast<Eigen::Index>(m)) = acc_per_cm2_;
+  if (nonlinear_stiffness_) {
+    const StructuralModel& st = structure_;
+    const Eigen::Vector2d slope = (2.0 * st.quadratic_stiffness + 3.0 * st.cubic_stiffness.cwiseProduct(r.q)).cwiseProduct(r.q);
+    acc.block<2, 2>(0, 0) -= acc_per_restoring_ * slope.asDiagonal();
+  }
+  if (pitch_freeplay_) acc.col(1) -= acc_per_restoring_.col(1) * freeplay_extra_slope_;
+  j.middleRows(2, 2) = acc;
+  // alpha, alpha' and the 3/4-chord downwash w as linear forms in y.
+  const Eigen::Vector2d& hr = structure_.h_reference;
+  const Eigen::Vector2d& tr = structure_.theta_reference;
+  Eigen::RowVectorXd alpha = Eigen::RowVectorXd::Zero(n), alpha_rate = -hr.transpose() * acc;
+  alpha.segment<2>(0) = tr.transpose();
+  alpha.segment<2>(2) = -hr.transpose();
+  alpha_rate.segment<2>(2) += tr.transpose();
+  Eigen::RowVectorXd w = alpha;
+  w.segment<2>(2) += tr.transpose();
+  // The lags: linear.
+  for (std::size_t k = 0; k < lag_poles(); ++k) {
+    const double p = lag_.poles[k], c = lag_.residues[k];
+    for (int i = 0; i < 2; ++i) {
+      const auto row = static_cast<Eigen::Index>(index_lag(k, i));
+      j.row(row).segment<2>(0) = c * g_theta_.row(i);
+      j.row(row).segment<2>(2) = c * g_theta_minus_h_.row(i);
+      j(row, row) = -p;
+    }
+    const auto row = static_cast<Eigen::Index>(index_reference_lag(k));
+    j.row(row) = c * w;
+    j(row, row) -= p;
+  }
+  // The stall oscillators, Cz2'' = -r1 Cz2' - r2 (Cz2 + dCz) - r3 dCz', dCz = s alpha + c on the
+  // region, r's of dCz: r1' = 2 r12 dC, r2 = root^2 with root = r20 + r22 dC^2 (r2' = 4 r22 dC
+  // root), r3 = (r30 + r32 dC^2) r2 (r3' = 2 r32 dC r2 + (r30 + r32 dC^2) r2').
+  const OneraStallCoefficients& st = stall_;
+  auto oscillator = [&](std::size_t index, double slope, double at_zero) {
+    const double dc = slope * r.alpha + at_zero, dc_rate = slope * r.alpha_rate;
+    const double root = st.r20 + st.r22 * dc * dc, r2 = root * root, r3_factor = st.r30 + st.r32 * dc * dc;
+    const double r1 = st.r10 + st.r12 * dc * dc, r3 = r3_factor * r2;
+    const double r1_prime = 2.0 * st.r12 * dc, r2_prime = 4.0 * st.r22 * dc * root;
+    const double r3_prime = 2.0 * st.r32 * dc * r2 + r3_factor * r2_prime;
+    const double z = y[index], z_rate = y[index + 1];
+    const auto row = static_cast<Eigen::Index>(index + 1);
+    j(row - 1, row) = 1.0;
+    j.row(row) = -(r2 * slope + (r1_prime * z_rate + r2_prime * (z + dc) + r3_prime * dc_rate) * slope) * alpha -
+                 r3 * slope * alpha_rate;
+    j(row, row) -= r1;
+    j(row, row - 1) -= r2;
+  };
+  oscillator(l, segment_.lift_slope, segment_.lift_at_zero);
+  oscillator(m, segment_.moment_slope, segment_.moment_at_zero);
+}
+
 double AeroelasticSystem::alpha_reference(double tau, std::span<const double> y) const {
   return uniform_alpha(tau) + structure_.theta_reference[0] * y[0] +
          structure_.theta_reference[1] * y[1] - structure_.h_reference[0] * y[2] -

@@ -73,6 +73,12 @@ class AeroelasticSystem final : public OdeSystem {
     return pitch_freeplay_ ? kEventCountWithFreeplay : kEventCount;
   }
   void events(double tau, std::span<const double> y, std::span<double> g) override;
+  /// d rhs / d y at (tau, y) with the regions held, in closed form: n x n, column-major, into
+  /// `jacobian` (n^2 values). Everything is linear in y but the polynomial springs and the stall
+  /// oscillators' coefficients r1, r2, r3 (quadratic in dCz, which is linear in y on a region):
+  /// their derivatives are written out. The Floquet computations use it instead of 2n
+  /// differenced right-hand sides (stability/variational_block.hpp).
+  void jacobian(double tau, std::span<const double> y, std::span<double> jacobian) const;
 
   // Layout
   [[nodiscard]] std::size_t lag_poles() const { return lag_.pole_count(); }

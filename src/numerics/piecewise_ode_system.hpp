@@ -25,6 +25,11 @@ class PiecewiseOdeSystem : public OdeSystem {
   /// events() centrally (step 1e-7 (1 + |y_i|), and 1e-7 (1 + |t|) in t); override it where the
   /// gradient is known.
   virtual double switching_gradient(double t, std::span<const double> y, std::size_t k, std::span<double> gradient);
+
+  /// d f / d y at (t, y) with the region held, n x n column-major into `jacobian` (n^2 values),
+  /// where the system has it in closed form: true. The default has none and returns false (the
+  /// callers then difference f).
+  virtual bool jacobian(double /*t*/, std::span<const double> /*y*/, std::span<double> /*jacobian*/) { return false; }
 };
 
 }  // namespace stallflutter

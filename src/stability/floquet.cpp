@@ -57,6 +57,10 @@ class AeroelasticSwitching final : public PiecewiseOdeSystem {
     const double ht = 1e-6 * (1.0 + std::abs(t));
     return (system_.alpha_reference(t + ht, y) - system_.alpha_reference(t - ht, y)) / (2.0 * ht);
   }
+  bool jacobian(double t, std::span<const double> y, std::span<double> jacobian) override {
+    system_.jacobian(t, y, jacobian);
+    return true;
+  }
   void cross(std::size_t k, int direction, double t, std::span<const double> y) override {
     if (k >= 2) {
       system_.update_freeplay_region_after_event(k == 2 ? kEventFreeplayBelow : kEventFreeplayAbove, direction,
@@ -128,6 +132,7 @@ Monodromy monodromy(PiecewiseOdeSystem& system, std::span<const double> y0, doub
   settings.jacobian_step = options.jacobian_step;
   settings.max_internal_steps = options.max_internal_steps;
   settings.max_crossings = options.max_crossings;
+  settings.closed_form_jacobian = options.closed_form_jacobian;
   const auto ni = static_cast<Eigen::Index>(n);
   variational::BlockFlow flow = variational::integrate_block(system, y0, Eigen::MatrixXd::Identity(ni, ni), t0,
                                                              duration, settings, "monodromy");
@@ -363,6 +368,7 @@ MonodromyOptions monodromy_options(const FloquetOptions& options) {
   m.tolerances = options.tolerances;
   m.jacobian_step = options.jacobian_step;
   m.max_internal_steps = options.max_internal_steps;
+  m.closed_form_jacobian = options.closed_form_jacobian;
   return m;
 }
 

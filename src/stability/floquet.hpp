@@ -38,6 +38,11 @@ struct MonodromyOptions {
   double jacobian_step = 1e-7;        ///< central differences of f: step jacobian_step (1 + |y_i|), in (0, 1)
   long max_internal_steps = 100000;   ///< between two crossings (CVODE's mxstep), >= 1
   int max_crossings = 100000;         ///< over the whole duration, >= 0
+  /// J from the system's closed-form Jacobian where it has one (PiecewiseOdeSystem::jacobian),
+  /// else central differences of f. The differences' rounding, eps |f| / (jacobian_step |y|),
+  /// is about 2e-9 of J: on the report's wing it moves the multiplier nearest the unit circle
+  /// by 1e-8, which the closed form does not.
+  bool closed_form_jacobian = true;
 
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
@@ -90,6 +95,8 @@ struct FloquetOptions {
   IntegrationTolerances tolerances{1e-10, 1e-12};  ///< of the monodromy integration (kFullMonodromy)
   double stability_tolerance = 1e-6;  ///< stable: every nontrivial |mu| < 1 - stability_tolerance; in [0, 1)
   double jacobian_step = 1e-7;        ///< as MonodromyOptions::jacobian_step (kFullMonodromy)
+  /// As MonodromyOptions::closed_form_jacobian (kFullMonodromy; kKrylov has its own in krylov).
+  bool closed_form_jacobian = true;
   double start_tau = 0.0;             ///< tau of y0 (matters only with a gust; keep it over), finite
   long max_internal_steps = 100000;   ///< as MonodromyOptions::max_internal_steps (kFullMonodromy)
   /// Everything of kKrylov, its integration included (autonomous is always true here).

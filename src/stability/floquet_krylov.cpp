@@ -146,6 +146,7 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
   settings.max_crossings = options.max_crossings;
   settings.form = variational::JacobianForm::kDirectional;
   settings.backend = resolve(options.backend);
+  settings.closed_form_jacobian = options.closed_form_jacobian;
   auto product = [&](const Eigen::MatrixXd& directions, Eigen::MatrixXd& images) {
     if (reset_region) reset_region();
     variational::BlockFlow flow =

@@ -60,6 +60,10 @@ struct DominantMultipliersOptions {
   /// nontrivial |mu| is then within 3e-9 of the full monodromy's at 1e-10 (CVODE).
   IntegrationTolerances tolerances{1e-9, 1e-11};
   double jacobian_step = 1e-7;        ///< J v: step jacobian_step (1 + max|y_i|) / max|v_i|, in (0, 1)
+  /// J v from the system's closed-form Jacobian where it has one (PiecewiseOdeSystem::jacobian;
+  /// the two-mode AeroelasticSystem's: one call and a product per step, not 2n evaluations of
+  /// f); false: always the central differences of f.
+  bool closed_form_jacobian = true;
   long max_internal_steps = 100000;   ///< between two crossings, >= 1
   int max_crossings = 100000;         ///< over one period, >= 0
   SensitivityBackend backend = SensitivityBackend::kAuto;

@@ -17,17 +17,19 @@ namespace {
 // y and V (column-major, n x k) as one OdeSystem; the events are the switching functions.
 class BlockVariationalSystem final : public OdeSystem {
  public:
-  BlockVariationalSystem(PiecewiseOdeSystem& base, std::size_t k, double jacobian_step, JacobianForm form)
+  BlockVariationalSystem(PiecewiseOdeSystem& base, std::size_t k, double jacobian_step, JacobianForm form,
+                         bool closed_form)
       : base_(base),
         n_(base.state_size()),
         k_(k),
         step_(jacobian_step),
         form_(form),
+        closed_form_(closed_form),
         z_(n_),
         fp_(n_),
         fm_(n_),
-        jacobian_(form == JacobianForm::kCoordinate ? static_cast<Eigen::Index>(n_) : 0,
-                  form == JacobianForm::kCoordinate ? static_cast<Eigen::Index>(n_) : 0) {}
+        jacobian_(form == JacobianForm::kCoordinate || closed_form ? static_cast<Eigen::Index>(n_) : 0,
+                  form == JacobianForm::kCoordinate || closed_form ? static_cast<Eigen::Index>(n_) : 0) {}
 
   [[nodiscard]] std::size_t state_size() const override { return n_ + n_ * k_; }
   [[nodiscard]] std::size_t event_count() const override { return base_.event_count(); }
@@ -40,7 +42,9 @@ class BlockVariationalSystem final : public OdeSystem {
     const std::span<const double> x = y.first(n_);
     ++system_rhs_;
     if (!base_.rhs(t, x, ydot.first(n_))) return false;
-    const bool ok = form_ == JacobianForm::kCoordinate ? coordinate(t, x, y, ydot) : directional(t, x, y, ydot);
+    const bool ok = closed_form_ && closed_form(t, x, y, ydot) ? true
+                    : form_ == JacobianForm::kCoordinate ? coordinate(t, x, y, ydot)
+                                                         : directional(t, x, y, ydot);
     if (!ok) return false;
     for (std::size_t i = n_; i < ydot.size(); ++i) {
       if (!std::isfinite(ydot[i])) return false;
@@ -49,6 +53,24 @@ class BlockVariationalSystem final : public OdeSystem {
   }
 
  private:
+  // The system's closed-form Jacobian, then J V; false (and not asked again) if it has none.
+  bool closed_form(double t, std::span<const double> x, std::span<const double> y, std::span<double> ydot) {
+    if (!base_.jacobian(t, x, std::span<double>(jacobian_.data(), n_ * n_))) {
+      closed_form_ = false;
+      return false;
+    }
+    multiply_block(y, ydot);
+    return true;
+  }
+
+  // J V into the block of ydot.
+  void multiply_block(std::span<const double> y, std::span<double> ydot) {
+    const auto n = static_cast<Eigen::Index>(n_), k = static_cast<Eigen::Index>(k_);
+    const Eigen::Map<const Eigen::MatrixXd> v(y.data() + n_, n, k);
+    Eigen::Map<Eigen::MatrixXd> v_dot(ydot.data() + n_, n, k);
+    v_dot.noalias() = jacobian_ * v;
+  }
+
   // Central-difference Jacobian of the region-fixed field, then J V.
   bool coordinate(double t, std::span<const double> x, std::span<const double> y, std::span<double> ydot) {
     std::copy(x.begin(), x.end(), z_.begin());
@@ -65,10 +87,7 @@ class BlockVariationalSystem final : public OdeSystem {
         jacobian_(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(i)) = (fp_[r] - fm_[r]) * inverse;
       }
     }
-    const auto n = static_cast<Eigen::Index>(n_), k = static_cast<Eigen::Index>(k_);
-    const Eigen::Map<const Eigen::MatrixXd> v(y.data() + n_, n, k);
-    Eigen::Map<Eigen::MatrixXd> v_dot(ydot.data() + n_, n, k);
-    v_dot.noalias() = jacobian_ * v;
+    multiply_block(y, ydot);
     return true;
   }
 
@@ -101,6 +120,7 @@ class BlockVariationalSystem final : public OdeSystem {
   std::size_t n_, k_;
   double step_;
   JacobianForm form_;
+  bool closed_form_;
   std::vector<double> z_, fp_, fm_;
   Eigen::MatrixXd jacobian_;
   long system_rhs_ = 0;
@@ -229,7 +249,7 @@ BlockFlow integrate_block(PiecewiseOdeSystem& system, std::span<const double> y0
   const std::size_t n = system.state_size();
   const auto k = static_cast<std::size_t>(v0.cols());
   const auto ni = static_cast<Eigen::Index>(n);
-  BlockVariationalSystem augmented(system, k, settings.jacobian_step, settings.form);
+  BlockVariationalSystem augmented(system, k, settings.jacobian_step, settings.form, settings.closed_form_jacobian);
   std::vector<double> z(n + n * k, 0.0);
   std::copy(y0.begin(), y0.end(), z.begin());
   Eigen::Map<Eigen::MatrixXd>(z.data() + n, ni, v0.cols()) = v0;

@@ -48,6 +48,10 @@ struct BlockSettings {
   int max_crossings = 100000;
   JacobianForm form = JacobianForm::kCoordinate;
   Backend backend = Backend::kCvode;
+  /// J V from the system's closed-form Jacobian (PiecewiseOdeSystem::jacobian: one call and a
+  /// product instead of 2n or 2k evaluations of f) where it has one; `form` otherwise. Off for
+  /// the reference monodromy, which differences f.
+  bool closed_form_jacobian = false;
 };
 
 /// The integrated flow: y(t0 + duration) and V(t0 + duration), or why not.
@@ -59,7 +63,9 @@ struct BlockFlow {
   int crossings = 0;
   long steps = 0;
   long rhs_evaluations = 0;         ///< of the augmented system
-  long system_rhs_evaluations = 0;  ///< of f itself (1 + 2n or 1 + 2k per augmented evaluation)
+  /// Of f itself: 1 + 2n or 1 + 2k per augmented evaluation, 1 with the closed-form Jacobian
+  /// (whose own evaluation, about as costly as a few of f's, is not counted).
+  long system_rhs_evaluations = 0;
 };
 
 /// Integrates (y, V) from (t0, y0, v0) to exactly t0 + duration, starting in the system's current
