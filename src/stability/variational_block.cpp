@@ -68,7 +68,13 @@ class BlockVariationalSystem final : public OdeSystem {
     const auto n = static_cast<Eigen::Index>(n_), k = static_cast<Eigen::Index>(k_);
     const Eigen::Map<const Eigen::MatrixXd> v(y.data() + n_, n, k);
     Eigen::Map<Eigen::MatrixXd> v_dot(ydot.data() + n_, n, k);
-    v_dot.noalias() = jacobian_ * v;
+    // Small blocks (the two-mode wing's 11 x 11) by the coefficient-wise product: the blocked
+    // GEMM's packing costs more than the product itself there (about 7 % of a sweep's Floquet).
+    if (n <= 32) {
+      v_dot.noalias() = jacobian_.lazyProduct(v);
+    } else {
+      v_dot.noalias() = jacobian_ * v;
+    }
   }
 
   // Central-difference Jacobian of the region-fixed field, then J V.
