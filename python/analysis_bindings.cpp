@@ -90,11 +90,12 @@ std::optional<double> positive_or_refuse(const std::optional<double>& value, std
 }
 
 /// A simulate run and what the module hands back of it: the summary, the cycle's Floquet
-/// analysis (a limit cycle only) and, for a strip case, its JSON (strip_simulation_json).
+/// analysis (a limit cycle only) and the command's --json text (simulation_json, or
+/// strip_simulation_json for a strip case).
 struct SimulateRun {
   SimulationSummary summary;
   std::optional<FloquetResult> stability;
-  std::string strip_json;
+  std::string json;
   /// A strip run's history columns after the two-mode ones (strip_history_extra_names) and
   /// their values, row-major.
   std::vector<std::string> extra_names;
@@ -129,7 +130,7 @@ SimulateRun simulate_run(const LoadedCase& loaded, std::optional<double> speed_m
           strip_options.floquet.method = method;
           StripRun strip = simulate_strip_case(c, speed, o, strip_options);
           refuse_failed_run(strip.summary);
-          r.strip_json = strip_simulation_json(strip).dump(2);
+          r.json = strip_simulation_json(strip).dump(2);
           if (history && !strip.summary.history.empty()) {
             r.extra_names = strip_history_extra_names(strip);
             std::vector<double> row;
@@ -149,6 +150,7 @@ SimulateRun simulate_run(const LoadedCase& loaded, std::optional<double> speed_m
           floquet.method = method;
           r.stability = floquet_multipliers(c.model, speed, r.summary.cycle, floquet);
         }
+        r.json = simulation_json(r.summary, r.stability ? &*r.stability : nullptr).dump(2);
         return r;
       },
       progress);
@@ -161,10 +163,7 @@ py::tuple simulate_case(const LoadedCase& loaded, std::optional<double> speed_m_
                         const py::object& progress) {
   const SimulateRun run = simulate_run(loaded, speed_m_s, duration_s, no_early_stop, allow_unstable_aero, integrator,
                                        history, FloquetMethod::kKrylov, progress);
-  const std::string json = loaded.value.strip
-                               ? run.strip_json
-                               : simulation_json(run.summary, run.stability ? &*run.stability : nullptr).dump(2);
-  return py::make_tuple(json, history_arrays(run.summary.history, run.extra_names, run.extra_values));
+  return py::make_tuple(run.json, history_arrays(run.summary.history, run.extra_names, run.extra_values));
 }
 
 /// The Floquet analysis as a dict: its termination, message, verdict and multipliers (complex
@@ -211,10 +210,7 @@ py::tuple floquet_case(const LoadedCase& loaded, std::optional<double> speed_m_s
   }
   const SimulateRun run =
       simulate_run(loaded, speed_m_s, duration_s, false, allow_unstable_aero, integrator, false, kind, progress);
-  const std::string json = loaded.value.strip
-                               ? run.strip_json
-                               : simulation_json(run.summary, run.stability ? &*run.stability : nullptr).dump(2);
-  return py::make_tuple(json, run.stability ? py::object(floquet_fields(*run.stability)) : py::object(py::none()));
+  return py::make_tuple(run.json, run.stability ? py::object(floquet_fields(*run.stability)) : py::object(py::none()));
 }
 
 /// `linear`: the command's analysis (studies/linear_analysis.hpp) on the --speed-range text as

@@ -50,10 +50,12 @@ Overrides = Union[Mapping[str, Any], Iterable[str], None]
 Progress = Optional[Callable[[float, float], Any]]
 
 
-def _toml_text(key: str, value: Any) -> str:
+def _toml_text(key: str, value: Any, tables: bool = False) -> str:
     """A Python value as the TOML text of ``--set key=TEXT``: bool as true/false, a number with
     all its digits (repr), a string as a TOML string (quoted: any text, spaces included), a list
-    or tuple as a TOML array."""
+    or tuple as a TOML array; with ``tables`` (Case.from_dict) a dict as an inline table."""
+    if tables and isinstance(value, Mapping):
+        return "{" + ", ".join(f"{_toml_key(str(k))} = {_toml_text(f'{key}.{k}', v, True)}" for k, v in value.items()) + "}"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -67,7 +69,7 @@ def _toml_text(key: str, value: Any) -> str:
     if isinstance(value, str):
         return _json.dumps(value)  # a JSON string is a TOML basic string (escapes included)
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_text(key, v) for v in value) + "]"
+        return "[" + ", ".join(_toml_text(key, v, tables) for v in value) + "]"
     raise TypeError(f"override {key!r}: a {type(value).__name__} is not a TOML value (bool, int, float, str or a list)")
 
 
@@ -78,20 +80,11 @@ def _toml_key(key: str) -> str:
     return _json.dumps(key)
 
 
-def _toml_value(key: str, value: Any) -> str:
-    """A value as TOML text, a dict as an inline table."""
-    if isinstance(value, Mapping):
-        return "{" + ", ".join(f"{_toml_key(str(k))} = {_toml_value(f'{key}.{k}', v)}" for k, v in value.items()) + "}"
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
-    return _toml_text(key, value)
-
-
 def _toml_document(table: Mapping[str, Any]) -> str:
     """A dict of tables as a TOML document: one line per top-level key, tables inline."""
     if not isinstance(table, Mapping):
         raise TypeError(f"Case.from_dict: a {type(table).__name__} is not a dict of case tables")
-    return "".join(f"{_toml_key(str(k))} = {_toml_value(str(k), v)}\n" for k, v in table.items())
+    return "".join(f"{_toml_key(str(k))} = {_toml_text(str(k), v, True)}\n" for k, v in table.items())
 
 
 def _override_texts(overrides: Overrides) -> list:

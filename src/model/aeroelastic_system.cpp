@@ -176,6 +176,8 @@ bool AeroelasticSystem::rhs(double tau, std::span<const double> y, std::span<dou
 }
 
 void AeroelasticSystem::jacobian(double tau, std::span<const double> y, std::span<double> jacobian) const {
+  // Called at every stage of the sensitivity integrations: the matrix is written in place, with
+  // no heap temporary (rows 2-3, the accelerations, serve for alpha' below).
   Derived r;
   evaluate(tau, y, r);
   const auto n = static_cast<Eigen::Index>(size_);
@@ -187,8 +189,7 @@ void AeroelasticSystem::jacobian(double tau, std::span<const double> y, std::spa
   j(1, 3) = 1.0;
   // The accelerations: linear in q, v, the lag loads and the stall parts, plus the springs'
   // K_ii (c2 q_i^2 + c3 q_i^3) (derivative 2 c2 q_i + 3 c3 q_i^2) and freeplay's linear term.
-  Eigen::Matrix<double, 2, Eigen::Dynamic> acc(2, n);
-  acc.setZero();
+  auto acc = j.middleRows(2, 2);
   acc.block<2, 2>(0, 0) = acc_per_q_;
   acc.block<2, 2>(0, 2) = acc_per_v_;
   for (std::size_t k = 0; k < lag_poles(); ++k) {
@@ -202,16 +203,15 @@ void AeroelasticSystem::jacobian(double tau, std::span<const double> y, std::spa
     acc.block<2, 2>(0, 0) -= acc_per_restoring_ * slope.asDiagonal();
   }
   if (pitch_freeplay_) acc.col(1) -= acc_per_restoring_.col(1) * freeplay_extra_slope_;
-  j.middleRows(2, 2) = acc;
-  // alpha, alpha' and the 3/4-chord downwash w as linear forms in y.
+  // alpha = alpha_u + theta_r . q - h_r . v and w = alpha + theta_r . v touch q and v only (the
+  // first four columns); alpha' = theta_r . v - h_r . a has a's row of every column.
   const Eigen::Vector2d& hr = structure_.h_reference;
   const Eigen::Vector2d& tr = structure_.theta_reference;
-  Eigen::RowVectorXd alpha = Eigen::RowVectorXd::Zero(n), alpha_rate = -hr.transpose() * acc;
-  alpha.segment<2>(0) = tr.transpose();
-  alpha.segment<2>(2) = -hr.transpose();
-  alpha_rate.segment<2>(2) += tr.transpose();
-  Eigen::RowVectorXd w = alpha;
-  w.segment<2>(2) += tr.transpose();
+  Eigen::Matrix<double, 1, 4> alpha, w;
+  alpha << tr.transpose(), -hr.transpose();
+  w << tr.transpose(), (tr - hr).transpose();
+  // -h_r . a: evaluated where used (rows 2 and 3 are final); alpha' adds theta_r on v to it.
+  auto minus_h_acc = -hr[0] * j.row(2) - hr[1] * j.row(3);
   // The lags: linear.
   for (std::size_t k = 0; k < lag_poles(); ++k) {
     const double p = lag_.poles[k], c = lag_.residues[k];
@@ -222,8 +222,8 @@ void AeroelasticSystem::jacobian(double tau, std::span<const double> y, std::spa
       j(row, row) = -p;
     }
     const auto row = static_cast<Eigen::Index>(index_reference_lag(k));
-    j.row(row) = c * w;
-    j(row, row) -= p;
+    j.row(row).head<4>() = c * w;
+    j(row, row) = -p;
   }
   // The stall oscillators, Cz2'' = -r1 Cz2' - r2 (Cz2 + dCz) - r3 dCz', dCz = s alpha + c on the
   // region, r's of dCz: r1' = 2 r12 dC, r2 = root^2 with root = r20 + r22 dC^2 (r2' = 4 r22 dC
@@ -238,8 +238,9 @@ void AeroelasticSystem::jacobian(double tau, std::span<const double> y, std::spa
     const double z = y[index], z_rate = y[index + 1];
     const auto row = static_cast<Eigen::Index>(index + 1);
     j(row - 1, row) = 1.0;
-    j.row(row) = -(r2 * slope + (r1_prime * z_rate + r2_prime * (z + dc) + r3_prime * dc_rate) * slope) * alpha -
-                 r3 * slope * alpha_rate;
+    j.row(row) = -(r3 * slope) * minus_h_acc;
+    j.row(row).segment<2>(2) -= (r3 * slope) * tr.transpose();
+    j.row(row).head<4>() -= (r2 * slope + (r1_prime * z_rate + r2_prime * (z + dc) + r3_prime * dc_rate) * slope) * alpha;
     j(row, row) -= r1;
     j(row, row - 1) -= r2;
   };

@@ -42,10 +42,10 @@ class BlockVariationalSystem final : public OdeSystem {
     const std::span<const double> x = y.first(n_);
     ++system_rhs_;
     if (!base_.rhs(t, x, ydot.first(n_))) return false;
-    const bool ok = closed_form_ && closed_form(t, x, y, ydot) ? true
-                    : form_ == JacobianForm::kCoordinate ? coordinate(t, x, y, ydot)
-                                                         : directional(t, x, y, ydot);
-    if (!ok) return false;
+    if (!(closed_form_ && closed_form(t, x, y, ydot))) {
+      const bool ok = form_ == JacobianForm::kCoordinate ? coordinate(t, x, y, ydot) : directional(t, x, y, ydot);
+      if (!ok) return false;
+    }
     for (std::size_t i = n_; i < ydot.size(); ++i) {
       if (!std::isfinite(ydot[i])) return false;
     }

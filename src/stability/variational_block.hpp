@@ -49,8 +49,8 @@ struct BlockSettings {
   JacobianForm form = JacobianForm::kCoordinate;
   Backend backend = Backend::kCvode;
   /// J V from the system's closed-form Jacobian (PiecewiseOdeSystem::jacobian: one call and a
-  /// product instead of 2n or 2k evaluations of f) where it has one; `form` otherwise. Off for
-  /// the reference monodromy, which differences f.
+  /// product instead of 2n or 2k evaluations of f) where it has one; `form` otherwise. The
+  /// callers pass their options' closed_form_jacobian (on by default).
   bool closed_form_jacobian = false;
 };
 
