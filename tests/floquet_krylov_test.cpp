@@ -200,6 +200,54 @@ TEST(Floquet, KrylovAgreesWithTheFullMonodromyOnTheSettledCyclesAndAcrossTheToru
   }
 }
 
+TEST(Floquet, TheReferenceLagsArePassiveAndTheirMultipliersAreTheFullMonodromysExpOfMinusPT) {
+  // zr[k]' = -p_k zr[k] + c_k w feeds only the outputs: the Jacobian's zr columns are zero but for
+  // -p_k on the diagonal, the switching function alpha_ref does not see them, and the monodromy is
+  // block-triangular in them with the multiplier exp(-p_k T). The Krylov path leaves them out of
+  // its directions and adds exp(-p_k T): every multiplier, theirs included, must be the full
+  // monodromy's (1e-8, as the branch's criterion).
+  const ModelDefinition d = testing::stall_flutter_wing(8.0);
+  const double speed = 12.0;
+  const SimulationSummary s = settle_tightly(d, speed);
+  ASSERT_EQ(s.outcome, Outcome::kLimitCycle) << s.FullReport();
+  AeroelasticSystem system(d, speed);
+  const std::vector<PiecewiseOdeSystem::PassiveState> passive = system.passive_states();
+  ASSERT_EQ(passive.size(), system.lag_poles());
+  const std::vector<double>& y = s.cycle.samples.state_at_tau0;
+  const std::size_t n = system.state_size();
+  system.set_regions_from_state(0.0, y);
+  std::vector<double> jacobian(n * n);
+  system.jacobian(0.0, y, jacobian);
+  std::vector<double> moved = y;
+  for (const PiecewiseOdeSystem::PassiveState& p : passive) {
+    EXPECT_LT(p.rate, 0.0);
+    for (std::size_t r = 0; r < n; ++r) EXPECT_EQ(jacobian[p.index * n + r], r == p.index ? p.rate : 0.0) << r;
+    moved[p.index] += 1.0;
+  }
+  EXPECT_EQ(system.alpha_reference(0.0, moved), system.alpha_reference(0.0, y));
+
+  FloquetOptions every;
+  every.krylov.count = static_cast<int>(n) - 1;
+  FloquetOptions full;
+  full.method = FloquetMethod::kFullMonodromy;
+  const FloquetResult krylov = floquet_multipliers(d, speed, s.cycle, every);
+  const FloquetResult reference = floquet_multipliers(d, speed, s.cycle, full);
+  ASSERT_TRUE(krylov.usable()) << krylov.message;
+  ASSERT_TRUE(reference.usable()) << reference.message;
+  ASSERT_EQ(krylov.multipliers.size(), n);
+  auto nearest = [](const std::vector<std::complex<double>>& list, std::complex<double> mu) {
+    double distance = INFINITY;
+    for (const std::complex<double>& other : list) distance = std::min(distance, std::abs(other - mu));
+    return distance;
+  };
+  for (const PiecewiseOdeSystem::PassiveState& p : passive) {
+    const std::complex<double> expected = std::exp(p.rate * s.cycle.samples.period_tau);
+    EXPECT_EQ(nearest(krylov.multipliers, expected), 0.0);
+    EXPECT_LT(nearest(reference.multipliers, expected), 1e-8);
+  }
+  for (const std::complex<double>& mu : reference.multipliers) EXPECT_LT(nearest(krylov.multipliers, mu), 1e-8) << mu;
+}
+
 TEST(Floquet, KrylovAgreesWithTheFullMonodromyOnEverySettledCycleOfTheHundredSpeedSweep) {
   // The criterion on bench/sweep_bench.cpp's sweep (8 to 17 m/s, fehlberg78 at the case's
   // tolerances): the 72 settled cycles, the largest nontrivial |mu| to 1e-8 (measured: 5.6e-9

@@ -285,14 +285,21 @@ TEST_F(StudyPlotTest, AnUnknownLcoMethodAndHarmonicsOutOfRangeAreRefusedWithTheF
 using StudyHbnCliTest = StudyPlotTest;
 
 TEST_F(StudyHbnCliTest, OnAStripCaseTheInterpolatedBranchIsHbnAtTheSpeedAsHbMethodHbnSolvesIt) {
-  // cases/stall-flutter-strip.toml at a root angle of 8.05 deg, HB-4. The strip branch's points
+  // cases/stall-flutter-strip.toml at a root angle of 8.05 deg and 8 stations, HB-4. The strip branch's points
   // carry no HB-N state: the study interpolates linearly between the two that bracket U, steps
   // h of at most 0.026 m/s (a fortieth of the widened range 11.98..13.02). Its error, h^2 / 8
   // |A''| with |A''| below 2 deg/(m/s)^2 (the amplitude grows 2.3 deg from 12 to 13 m/s, nearly
-  // linearly), stays below 2e-4 deg: 1e-4 relative holds it, against `hb --method hbn` started
-  // from the time-domain cycle at U.
+  // linearly, measured at 16 stations), stays below 2e-4 deg: 1e-4 relative holds it, against `hb --method hbn` started
+  // from the time-domain cycle at U. At 8 stations instead of the case's 16: the same check in a
+  // quarter of the time (6.5 s against 25 s; the HB-N's unknowns grow with the stations).
+  std::string wing = read_text(shipped_case("stall-flutter-strip.toml"));
+  const std::string stations = "strip_stations = 16";
+  ASSERT_NE(wing.find(stations), std::string::npos);
+  wing.replace(wing.find(stations), stations.size(), "strip_stations = 8");
+  const std::string wing_path = path("wing.toml");
+  std::ofstream(wing_path) << wing;
   const std::string s = path("strip.toml");
-  std::ofstream(s) << "case = \"" << shipped_case("stall-flutter-strip.toml") << "\"\n"
+  std::ofstream(s) << "case = \"" << wing_path << "\"\n"
                    << "[sampling]\nsamples = 1\n[analyses]\nlinear = false\nlco_speeds_m_s = [12.0, 13.0]\n"
                    << "lco_method = \"hbn\"\nharmonics = 4\n"
                    << "[[inputs]]\nkey = \"geometry.root_angle_deg\"\ndistribution = \"list\"\nvalues = [8.05]\n";
@@ -310,7 +317,7 @@ TEST_F(StudyHbnCliTest, OnAStripCaseTheInterpolatedBranchIsHbnAtTheSpeedAsHbMeth
     EXPECT_EQ(cell(std::string("outcome_at_") + u), "limit_cycle");
     const double amplitude = testing::number(cell(std::string("alpha_amplitude_deg_at_") + u));
     const double frequency = testing::number(cell(std::string("frequency_hz_at_") + u));
-    const nlohmann::json hb = run_json({"hb", shipped_case("stall-flutter-strip.toml"), "--method", "hbn", "--speed", u,
+    const nlohmann::json hb = run_json({"hb", wing_path, "--method", "hbn", "--speed", u,
                                         "--harmonics", "4", "--set", "geometry.root_angle_deg=8.05"});
     const double expected = hb["monitor_alpha_amplitude_deg"].get<double>();
     EXPECT_NEAR(amplitude, expected, 1e-4 * expected) << "at " << u;

@@ -323,10 +323,13 @@ template <template <class> class Method>
 std::unique_ptr<OdeintIntegrator::Stepper> make_stepper(OdeSystem& system, std::size_t n,
                                                         const OdeintOptions& o, long& count) {
   // Fixed sizes let odeint's array algebra unroll its loops and keep the stages on the stack:
-  // the aeroelastic state has 4 + 3P + 4 components for P = 1 or 2 lag poles.
+  // the aeroelastic state has 4 + 3P + 4 components for P = 1 or 2 lag poles, and its Floquet
+  // integration n + (n - P)^2 (the directions on all but the P passive reference lags).
   switch (n) {
     case 11: return std::make_unique<Method<std::array<double, 11>>>(system, n, o, count);
     case 14: return std::make_unique<Method<std::array<double, 14>>>(system, n, o, count);
+    case 111: return std::make_unique<Method<std::array<double, 111>>>(system, n, o, count);
+    case 183: return std::make_unique<Method<std::array<double, 183>>>(system, n, o, count);
     default: return std::make_unique<Method<std::vector<double>>>(system, n, o, count);
   }
 }

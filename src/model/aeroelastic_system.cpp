@@ -274,6 +274,12 @@ void AeroelasticSystem::update_region_after_event(int event, int direction, doub
   set_region(deviation_.region_after_crossing(region_, event == kEventNodeAbove, direction, alpha_ref));
 }
 
+std::vector<PiecewiseOdeSystem::PassiveState> AeroelasticSystem::passive_states() const {
+  std::vector<PiecewiseOdeSystem::PassiveState> passive;
+  for (std::size_t k = 0; k < lag_poles(); ++k) passive.push_back({index_reference_lag(k), -lag_.poles[k]});
+  return passive;
+}
+
 StationOutputs AeroelasticSystem::outputs(double tau, std::span<const double> y) const {
   Derived r;
   evaluate(tau, y, r);

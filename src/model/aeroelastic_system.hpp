@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "numerics/ode_system.hpp"
+#include "numerics/piecewise_ode_system.hpp"
 #include "model/gust.hpp"
 #include "model/lag_model.hpp"
 #include "model/model_definition.hpp"
@@ -79,6 +80,10 @@ class AeroelasticSystem final : public OdeSystem {
   /// their derivatives are written out. The Floquet computations use it instead of 2n
   /// differenced right-hand sides (stability/variational_block.hpp).
   void jacobian(double tau, std::span<const double> y, std::span<double> jacobian) const;
+  /// The reference-station lags zr[k]: they feed only the outputs (no other derivative and no
+  /// event uses them), and zr[k]' = -p_k zr[k] + c_k w. Their PiecewiseOdeSystem::PassiveState
+  /// (index, rate -p_k per unit tau): the Floquet computations leave them out of the directions.
+  [[nodiscard]] std::vector<PiecewiseOdeSystem::PassiveState> passive_states() const;
 
   // Layout
   [[nodiscard]] std::size_t lag_poles() const { return lag_.pole_count(); }

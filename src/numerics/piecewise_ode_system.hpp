@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "numerics/ode_system.hpp"
 
@@ -30,6 +31,19 @@ class PiecewiseOdeSystem : public OdeSystem {
   /// where the system has it in closed form: true. The default has none and returns false (the
   /// callers then difference f).
   virtual bool jacobian(double /*t*/, std::span<const double> /*y*/, std::span<double> /*jacobian*/) { return false; }
+
+  /// A state that drives nothing (a lag kept only for an output): no other component of f and no
+  /// event function depends on it, and its own derivative is rate * y_index plus terms in the
+  /// other states, with `rate` constant (1/t).
+  struct PassiveState {
+    std::size_t index = 0;
+    double rate = 0.0;
+  };
+  /// The passive states, by increasing index; the default: none. In them the monodromy matrix is
+  /// block-triangular, so their multipliers over a period T are exp(rate T) and the others are
+  /// those of the monodromy restricted to the remaining states, which the dominant-multiplier
+  /// computation integrates alone (stability/floquet_krylov.hpp).
+  [[nodiscard]] virtual std::vector<PassiveState> passive_states() const { return {}; }
 };
 
 }  // namespace stallflutter

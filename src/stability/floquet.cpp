@@ -61,6 +61,7 @@ class AeroelasticSwitching final : public PiecewiseOdeSystem {
     system_.jacobian(t, y, jacobian);
     return true;
   }
+  [[nodiscard]] std::vector<PassiveState> passive_states() const override { return system_.passive_states(); }
   void cross(std::size_t k, int direction, double t, std::span<const double> y) override {
     if (k >= 2) {
       system_.update_freeplay_region_after_event(k == 2 ? kEventFreeplayBelow : kEventFreeplayAbove, direction,

@@ -105,7 +105,6 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
   };
   if (std::string why; !options.IsValid(&why)) return finish(DominantMultipliersTermination::kInvalidOptions, why);
   const std::size_t n = system.state_size();
-  const auto ni = static_cast<Eigen::Index>(n);
   if (y0.size() != n || n == 0) {
     return finish(DominantMultipliersTermination::kInvalidInput,
                   fmt::format("dominant_multipliers: the state has {} components, the system {}", y0.size(), n));
@@ -117,14 +116,36 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
                               t0, period));
   }
 
-  // The phase direction q0 = f(t0, y0) / |f(t0, y0)|: the first basis vector.
-  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(ni);
+  // The directions live on the active states: the passive ones' multipliers are exp(rate T)
+  // (the monodromy is block-triangular in them), added to the Ritz values below.
+  const std::vector<PiecewiseOdeSystem::PassiveState> passive = system.passive_states();
+  std::vector<std::size_t> active;
+  for (std::size_t i = 0, p = 0; i < n; ++i) {
+    if (p < passive.size() && passive[p].index == i) {
+      if (!std::isfinite(passive[p].rate)) {
+        return finish(DominantMultipliersTermination::kInvalidInput,
+                      fmt::format("dominant_multipliers: passive state {} has the rate {}", i, passive[p].rate));
+      }
+      ++p;
+    } else {
+      active.push_back(i);
+    }
+  }
+  if (active.size() + passive.size() != n) {
+    return finish(DominantMultipliersTermination::kInvalidInput,
+                  "dominant_multipliers: the system's passive states are not distinct states in increasing order");
+  }
+  const std::size_t m = active.size();
+  const auto mi = static_cast<Eigen::Index>(m);
+
+  // The phase direction q0 = f(t0, y0) / |f(t0, y0)| (on the active states): the first basis vector.
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(mi);
   if (options.autonomous) {
     std::vector<double> f(n);
     if (!system.rhs(t0, y0, f)) {
       return finish(DominantMultipliersTermination::kInvalidInput, "dominant_multipliers: f rejected the start state");
     }
-    q0 = Eigen::Map<const Eigen::VectorXd>(f.data(), ni);
+    for (std::size_t i = 0; i < m; ++i) q0(static_cast<Eigen::Index>(i)) = f[active[i]];
     const double norm = q0.norm();
     if (!(norm > 0.0) || !std::isfinite(norm)) {
       return finish(DominantMultipliersTermination::kInvalidInput,
@@ -134,7 +155,7 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
     q0 /= norm;
   }
   const int phase = options.autonomous ? 1 : 0;  // basis vectors before the Krylov ones
-  if (static_cast<int>(n) - phase < 1) {
+  if (static_cast<int>(m) - phase < 1) {
     return finish(DominantMultipliersTermination::kInvalidInput,
                   "dominant_multipliers: a one-component autonomous system has no nontrivial multiplier");
   }
@@ -147,6 +168,7 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
   settings.form = variational::JacobianForm::kDirectional;
   settings.backend = resolve(options.backend);
   settings.closed_form_jacobian = options.closed_form_jacobian;
+  if (!passive.empty()) settings.active_states = active;
   auto product = [&](const Eigen::MatrixXd& directions, Eigen::MatrixXd& images) {
     if (reset_region) reset_region();
     variational::BlockFlow flow =
@@ -169,9 +191,9 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
 
   // V: orthonormal basis (q0 first if autonomous), W = M V: every product kept, so that the
   // Ritz values are those of V^T M V and the residuals are computed, not estimated.
-  const bool one_pass = static_cast<int>(n) <= options.one_pass_up_to;
-  const int capacity = one_pass ? static_cast<int>(n) : std::min<int>(options.max_dimension + phase, static_cast<int>(n));
-  Eigen::MatrixXd basis(ni, capacity), images(ni, capacity);
+  const bool one_pass = static_cast<int>(m) <= options.one_pass_up_to;
+  const int capacity = one_pass ? static_cast<int>(m) : std::min<int>(options.max_dimension + phase, static_cast<int>(m));
+  Eigen::MatrixXd basis(mi, capacity), images(mi, capacity);
   std::uint64_t seed = 0x9E3779B97F4A7C15ULL;
   // Orthogonalises w against the first d basis vectors (modified Gram-Schmidt, twice:
   // "twice is enough"); returns its norm after, relative to before.
@@ -187,7 +209,7 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
   auto append = [&](Eigen::VectorXd w, int d) {
     if (!(orthogonalise(w, d) > 1e-10)) {
       for (int attempt = 0; attempt < 4; ++attempt) {
-        w = start_vector(ni, seed);
+        w = start_vector(mi, seed);
         if (orthogonalise(w, d) > 1e-3) break;
       }
     }
@@ -198,10 +220,10 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
   if (one_pass) {
     // The whole space in one integration: V = I, and V^T M V is the monodromy matrix itself.
     basis.setIdentity();
-    d = static_cast<int>(n);
+    d = static_cast<int>(m);
   } else {
     if (options.autonomous) basis.col(d++) = q0;
-    append(start_vector(ni, seed), d);
+    append(start_vector(mi, seed), d);
     ++d;
   }
   {
@@ -239,6 +261,11 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
     for (int i = 0; i < d; ++i) {
       if (i != trivial) order.push_back(i);
     }
+    for (const PiecewiseOdeSystem::PassiveState& state : passive) {  // exact: no residual
+      order.push_back(static_cast<int>(values.size()));
+      values.emplace_back(std::exp(state.rate * period), 0.0);
+      residual.push_back(0.0);
+    }
     std::sort(order.begin(), order.end(), [&](int a, int b) {
       return by_modulus(values[static_cast<std::size_t>(a)], values[static_cast<std::size_t>(b)]);
     });
@@ -264,12 +291,13 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
     r.wanted = wanted;
     double worst = 0.0;
     for (int i = 0; i < wanted; ++i) worst = std::max(worst, r.residuals[static_cast<std::size_t>(i)]);
-    const bool whole_space = d == static_cast<int>(n);  // V^T M V is M in another basis: exact
+    const bool whole_space = d == static_cast<int>(m);  // V^T M V is M_AA in another basis: exact
     if (wanted > 0 && (whole_space || (wanted >= options.count && worst <= options.residual_tolerance))) {
       return finish(DominantMultipliersTermination::kConverged,
-                    fmt::format("{} dominant multipliers from {} of dimension {} ({} products, {} "
+                    fmt::format("{} dominant multipliers from {} of dimension {}{} ({} products, {} "
                                 "integrations): largest nontrivial |mu| = {:.10g}, worst residual {:.1e}",
-                                wanted, whole_space ? "the whole space" : "a Krylov space", d, r.products,
+                                wanted, whole_space ? "the whole space" : "a Krylov space", d,
+                                passive.empty() ? "" : fmt::format(" and {} passive states", passive.size()), r.products,
                                 r.integrations, std::abs(r.multipliers.front()), worst));
     }
     if (d == capacity) {

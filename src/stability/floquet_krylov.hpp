@@ -21,8 +21,11 @@
 /// Convergence: the `count` largest nontrivial Ritz values (with the conjugate of the last when
 /// it is complex) have residuals <= residual_tolerance, or V spans the whole space (then
 /// V^T M V is M in another basis). A system of at most one_pass_up_to states is done in one
-/// integration of all n directions (V = I). Not converged within max_dimension is a
-/// termination, never a guess.
+/// integration of all n directions (V = I). The directions leave out the system's passive
+/// states (PiecewiseOdeSystem::passive_states, e.g. the two-mode wing's reference-station lags):
+/// the monodromy is block-triangular in them, so their multipliers are exp(rate T), exact, and
+/// the others are those of the monodromy on the remaining m states (V, n and the dimension are
+/// then those m). Not converged within max_dimension is a termination, never a guess.
 
 #include <complex>
 #include <functional>

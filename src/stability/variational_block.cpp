@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fmt/format.h>
 #include <memory>
 
@@ -14,24 +15,70 @@ namespace stallflutter::variational {
 
 namespace {
 
-// y and V (column-major, n x k) as one OdeSystem; the events are the switching functions.
+// out = J_AA V for a small block: J_AA in `padded` (column-major, leading dimension ld, a
+// multiple of 4, the padding rows zero), V and out m x k column-major. Rows and columns in fours,
+// with 16 independent accumulators: the multiply-adds are then bound by their throughput, not by
+// the latency of a single column's chain (on the two-mode wing's 11 x 11 blocks, 0.6 of the time
+// of Eigen's coefficient-wise product, measured on the kernel alone).
+// Two doubles, GCC's and clang's vector extension (SSE2 here, NEON on ARM).
+using Double2 = double __attribute__((vector_size(16)));
+
+template <std::size_t kCols>
+void multiply_columns(const double* padded, std::size_t ld, const double* v, double* out, std::size_t m) {
+  for (std::size_t r0 = 0; r0 < m; r0 += 4) {
+    Double2 acc[kCols][2] = {};
+    for (std::size_t c = 0; c < m; ++c) {
+      Double2 low, high;  // rows r0, r0 + 1 and r0 + 2, r0 + 3 of column c (unaligned)
+      std::memcpy(&low, padded + c * ld + r0, sizeof low);
+      std::memcpy(&high, padded + c * ld + r0 + 2, sizeof high);
+      for (std::size_t j = 0; j < kCols; ++j) {
+        const double s = v[j * m + c];
+        const Double2 broadcast = {s, s};
+        acc[j][0] += low * broadcast;
+        acc[j][1] += high * broadcast;
+      }
+    }
+    const std::size_t rows = std::min<std::size_t>(4, m - r0);
+    for (std::size_t j = 0; j < kCols; ++j) {
+      for (std::size_t l = 0; l < rows; ++l) out[j * m + r0 + l] = acc[j][l / 2][l % 2];
+    }
+  }
+}
+
+void multiply_small(const double* padded, std::size_t ld, const double* v, double* out, std::size_t m,
+                    std::size_t k) {
+  std::size_t j = 0;
+  for (; j + 4 <= k; j += 4) multiply_columns<4>(padded, ld, v + j * m, out + j * m, m);
+  switch (k - j) {
+    case 3: multiply_columns<3>(padded, ld, v + j * m, out + j * m, m); break;
+    case 2: multiply_columns<2>(padded, ld, v + j * m, out + j * m, m); break;
+    case 1: multiply_columns<1>(padded, ld, v + j * m, out + j * m, m); break;
+    default: break;
+  }
+}
+
+// y and V (column-major, m x k, on the active states) as one OdeSystem; the events are the
+// switching functions.
 class BlockVariationalSystem final : public OdeSystem {
  public:
-  BlockVariationalSystem(PiecewiseOdeSystem& base, std::size_t k, double jacobian_step, JacobianForm form,
-                         bool closed_form)
+  BlockVariationalSystem(PiecewiseOdeSystem& base, std::size_t k, const BlockSettings& settings,
+                         std::vector<std::size_t> active)
       : base_(base),
         n_(base.state_size()),
+        m_(active.size()),
         k_(k),
-        step_(jacobian_step),
-        form_(form),
-        closed_form_(closed_form),
+        ld_((m_ + 3) / 4 * 4),
+        step_(settings.jacobian_step),
+        form_(settings.form),
+        closed_form_(settings.closed_form_jacobian),
+        active_(std::move(active)),
         z_(n_),
         fp_(n_),
         fm_(n_),
-        jacobian_(form == JacobianForm::kCoordinate || closed_form ? static_cast<Eigen::Index>(n_) : 0,
-                  form == JacobianForm::kCoordinate || closed_form ? static_cast<Eigen::Index>(n_) : 0) {}
+        jacobian_(form_ == JacobianForm::kCoordinate || closed_form_ ? n_ * n_ : 0, 0.0),
+        padded_(form_ == JacobianForm::kCoordinate || closed_form_ ? ld_ * m_ : 0, 0.0) {}
 
-  [[nodiscard]] std::size_t state_size() const override { return n_ + n_ * k_; }
+  [[nodiscard]] std::size_t state_size() const override { return n_ + m_ * k_; }
   [[nodiscard]] std::size_t event_count() const override { return base_.event_count(); }
   void events(double t, std::span<const double> y, std::span<double> g) override {
     base_.events(t, y.first(n_), g);
@@ -55,7 +102,7 @@ class BlockVariationalSystem final : public OdeSystem {
  private:
   // The system's closed-form Jacobian, then J V; false (and not asked again) if it has none.
   bool closed_form(double t, std::span<const double> x, std::span<const double> y, std::span<double> ydot) {
-    if (!base_.jacobian(t, x, std::span<double>(jacobian_.data(), n_ * n_))) {
+    if (!base_.jacobian(t, x, jacobian_)) {
       closed_form_ = false;
       return false;
     }
@@ -63,24 +110,29 @@ class BlockVariationalSystem final : public OdeSystem {
     return true;
   }
 
-  // J V into the block of ydot.
+  // J_AA V into the block of ydot, from the full Jacobian in jacobian_ (column-major, n x n;
+  // the coordinate form fills only the active columns).
   void multiply_block(std::span<const double> y, std::span<double> ydot) {
-    const auto n = static_cast<Eigen::Index>(n_), k = static_cast<Eigen::Index>(k_);
-    const Eigen::Map<const Eigen::MatrixXd> v(y.data() + n_, n, k);
-    Eigen::Map<Eigen::MatrixXd> v_dot(ydot.data() + n_, n, k);
-    // Small blocks (the two-mode wing's 11 x 11) by the coefficient-wise product: the blocked
-    // GEMM's packing costs more than the product itself there (about 7 % of a sweep's Floquet).
-    if (n <= 32) {
-      v_dot.noalias() = jacobian_.lazyProduct(v);
-    } else {
-      v_dot.noalias() = jacobian_ * v;
+    for (std::size_t c = 0; c < m_; ++c) {
+      const double* column = jacobian_.data() + active_[c] * n_;
+      for (std::size_t r = 0; r < m_; ++r) padded_[c * ld_ + r] = column[active_[r]];
     }
+    const double* v = y.data() + n_;
+    double* v_dot = ydot.data() + n_;
+    if (m_ <= 32) {
+      multiply_small(padded_.data(), ld_, v, v_dot, m_, k_);
+      return;
+    }
+    const auto m = static_cast<Eigen::Index>(m_), k = static_cast<Eigen::Index>(k_);
+    const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> j(padded_.data(), m, m,
+                                                                       Eigen::OuterStride<>(static_cast<Eigen::Index>(ld_)));
+    Eigen::Map<Eigen::MatrixXd>(v_dot, m, k).noalias() = j * Eigen::Map<const Eigen::MatrixXd>(v, m, k);
   }
 
-  // Central-difference Jacobian of the region-fixed field, then J V.
+  // Central-difference Jacobian of the region-fixed field (its active columns), then J V.
   bool coordinate(double t, std::span<const double> x, std::span<const double> y, std::span<double> ydot) {
     std::copy(x.begin(), x.end(), z_.begin());
-    for (std::size_t i = 0; i < n_; ++i) {
+    for (const std::size_t i : active_) {
       const double h = step_ * (1.0 + std::abs(x[i]));
       z_[i] = x[i] + h;
       if (!base_.rhs(t, z_, fp_)) return false;
@@ -89,46 +141,50 @@ class BlockVariationalSystem final : public OdeSystem {
       z_[i] = x[i];
       system_rhs_ += 2;
       const double inverse = 1.0 / (2.0 * h);
-      for (std::size_t r = 0; r < n_; ++r) {
-        jacobian_(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(i)) = (fp_[r] - fm_[r]) * inverse;
-      }
+      double* column = jacobian_.data() + i * n_;
+      for (std::size_t r = 0; r < n_; ++r) column[r] = (fp_[r] - fm_[r]) * inverse;
     }
     multiply_block(y, ydot);
     return true;
   }
 
-  // J v_j = (f(y + h v_j) - f(y - h v_j)) / (2h) per column (see the header for h).
+  // J v_j = (f(y + h v_j) - f(y - h v_j)) / (2h) per column, v_j on the active states (see the
+  // header for h).
   bool directional(double t, std::span<const double> x, std::span<const double> y, std::span<double> ydot) {
     double y_scale = 0.0;
     for (const double xi : x) y_scale = std::max(y_scale, std::abs(xi));
+    std::copy(x.begin(), x.end(), z_.begin());
     for (std::size_t j = 0; j < k_; ++j) {
-      const double* v = y.data() + n_ + j * n_;
-      double* out = ydot.data() + n_ + j * n_;
+      const double* v = y.data() + n_ + j * m_;
+      double* out = ydot.data() + n_ + j * m_;
       double v_scale = 0.0;
-      for (std::size_t i = 0; i < n_; ++i) v_scale = std::max(v_scale, std::abs(v[i]));
+      for (std::size_t i = 0; i < m_; ++i) v_scale = std::max(v_scale, std::abs(v[i]));
       if (!(v_scale > 0.0)) {  // J 0 = 0 (and a non-finite direction is caught by the caller's check)
-        std::fill(out, out + n_, std::isfinite(v_scale) ? 0.0 : v_scale);
+        std::fill(out, out + m_, std::isfinite(v_scale) ? 0.0 : v_scale);
         continue;
       }
       const double h = step_ * (1.0 + y_scale) / v_scale;
-      for (std::size_t i = 0; i < n_; ++i) z_[i] = x[i] + h * v[i];
+      for (std::size_t i = 0; i < m_; ++i) z_[active_[i]] = x[active_[i]] + h * v[i];
       if (!base_.rhs(t, z_, fp_)) return false;
-      for (std::size_t i = 0; i < n_; ++i) z_[i] = x[i] - h * v[i];
+      for (std::size_t i = 0; i < m_; ++i) z_[active_[i]] = x[active_[i]] - h * v[i];
       if (!base_.rhs(t, z_, fm_)) return false;
+      for (std::size_t i = 0; i < m_; ++i) z_[active_[i]] = x[active_[i]];
       system_rhs_ += 2;
       const double inverse = 1.0 / (2.0 * h);
-      for (std::size_t i = 0; i < n_; ++i) out[i] = (fp_[i] - fm_[i]) * inverse;
+      for (std::size_t i = 0; i < m_; ++i) out[i] = (fp_[active_[i]] - fm_[active_[i]]) * inverse;
     }
     return true;
   }
 
   PiecewiseOdeSystem& base_;
-  std::size_t n_, k_;
+  std::size_t n_, m_, k_, ld_;
   double step_;
   JacobianForm form_;
   bool closed_form_;
+  std::vector<std::size_t> active_;
   std::vector<double> z_, fp_, fm_;
-  Eigen::MatrixXd jacobian_;
+  std::vector<double> jacobian_;  // n x n, column-major
+  std::vector<double> padded_;    // J_AA, ld x m, column-major
   long system_rhs_ = 0;
 };
 
@@ -148,6 +204,7 @@ class WithoutEvents final : public OdeSystem {
 struct Saltation {
   PiecewiseOdeSystem& system;
   std::size_t n, k;
+  const std::vector<std::size_t>& active;  // the rows of V (m of them)
   int max_crossings;
   const char* label;
   std::vector<double> f_minus, f_plus, gradient;
@@ -180,7 +237,8 @@ struct Saltation {
                 z.begin() + static_cast<std::ptrdiff_t>(n));
     }
     const std::span<const double> y(z.data(), n);
-    Eigen::Map<Eigen::MatrixXd> v(z.data() + n, ni, static_cast<Eigen::Index>(k));
+    const auto m = static_cast<Eigen::Index>(active.size());
+    Eigen::Map<Eigen::MatrixXd> v(z.data() + n, m, static_cast<Eigen::Index>(k));
     for (std::size_t e = 0; e < step.events.size(); ++e) {
       if (step.events[e] == 0) continue;
       if (!system.rhs(t, y, f_minus)) {
@@ -194,7 +252,12 @@ struct Saltation {
       const Eigen::Map<const Eigen::VectorXd> fm(f_minus.data(), ni), fp(f_plus.data(), ni);
       const Eigen::Map<const Eigen::VectorXd> grad(gradient.data(), ni);
       const double normal_speed = grad.dot(fm) + g_t;
-      const Eigen::VectorXd jump = fp - fm;
+      Eigen::VectorXd jump(m), grad_active(m);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const auto a = static_cast<Eigen::Index>(active[static_cast<std::size_t>(i)]);
+        jump(i) = fp(a) - fm(a);
+        grad_active(i) = grad(a);
+      }
       if (jump.squaredNorm() > 0.0) {
         if (!(std::abs(normal_speed) > 0.0) || !std::isfinite(normal_speed)) {
           return fail(fmt::format("{}: a grazing crossing of switching surface {} at t = {} "
@@ -202,7 +265,7 @@ struct Saltation {
                                   label, e, t),
                       MonodromyTermination::kCrossingFailed);
         }
-        const Eigen::RowVectorXd row = grad.transpose() * v;
+        const Eigen::RowVectorXd row = grad_active.transpose() * v;
         v += jump * row / normal_speed;
       }
       ++crossings;
@@ -254,14 +317,19 @@ BlockFlow integrate_block(PiecewiseOdeSystem& system, std::span<const double> y0
   BlockFlow result;
   const std::size_t n = system.state_size();
   const auto k = static_cast<std::size_t>(v0.cols());
-  const auto ni = static_cast<Eigen::Index>(n);
-  BlockVariationalSystem augmented(system, k, settings.jacobian_step, settings.form, settings.closed_form_jacobian);
-  std::vector<double> z(n + n * k, 0.0);
+  std::vector<std::size_t> active = settings.active_states;
+  if (active.empty()) {
+    active.resize(n);
+    for (std::size_t i = 0; i < n; ++i) active[i] = i;
+  }
+  const auto mi = static_cast<Eigen::Index>(active.size());
+  BlockVariationalSystem augmented(system, k, settings, active);
+  std::vector<double> z(n + active.size() * k, 0.0);
   std::copy(y0.begin(), y0.end(), z.begin());
-  Eigen::Map<Eigen::MatrixXd>(z.data() + n, ni, v0.cols()) = v0;
+  Eigen::Map<Eigen::MatrixXd>(z.data() + n, mi, v0.cols()) = v0;
   const std::unique_ptr<TimeIntegrator> integrator = make_integrator(augmented, settings);
 
-  Saltation saltation{system, n, k, settings.max_crossings, label, std::vector<double>(n), std::vector<double>(n),
+  Saltation saltation{system, n, k, active, settings.max_crossings, label, std::vector<double>(n), std::vector<double>(n),
                       std::vector<double>(n), 0, {}, MonodromyTermination::kCrossingFailed, nullptr, t0, z};
   // fehlberg78's dense output is a Hermite interpolant with y'' from a difference of the field,
   // which for the directions is itself a difference of f: the directions interpolated at an
@@ -298,7 +366,7 @@ BlockFlow integrate_block(PiecewiseOdeSystem& system, std::span<const double> y0
   }
   const std::span<const double> zf = integrator->y();
   result.final_state.assign(zf.begin(), zf.begin() + static_cast<std::ptrdiff_t>(n));
-  result.block = Eigen::Map<const Eigen::MatrixXd>(zf.data() + n, ni, v0.cols());
+  result.block = Eigen::Map<const Eigen::MatrixXd>(zf.data() + n, mi, v0.cols());
   if (!result.block.allFinite()) {
     result.termination = MonodromyTermination::kNonFiniteMatrix;
     result.message = fmt::format("{}: the integrated directions are not finite", label);

@@ -9,7 +9,12 @@
 /// restarted. V0 = I gives the full monodromy matrix (stability/floquet.hpp); one or a few
 /// directions give the monodromy's products with them (stability/floquet_krylov.hpp).
 ///
-/// State layout: z = (y[0..n), V column-major [n .. n + n k)). J V is formed either from the
+/// The directions may live on a subset A of the states (BlockSettings::active_states, m of them):
+/// V is then m x k, V' = J_AA V, which is the whole linearisation where the states left out are
+/// passive (PiecewiseOdeSystem::passive_states: J_AP = 0, and no switching gradient has a
+/// component on them), since the monodromy is block-triangular in them.
+///
+/// State layout: z = (y[0..n), V column-major [n .. n + m k)). J V is formed either from the
 /// coordinate central-difference Jacobian (2n evaluations of f per evaluation of the augmented
 /// field: the reference, written for V0 = I) or column by column as the directional central
 /// difference J v = (f(y + h v) - f(y - h v)) / (2h) (2k evaluations), with
@@ -52,6 +57,8 @@ struct BlockSettings {
   /// product instead of 2n or 2k evaluations of f) where it has one; `form` otherwise. The
   /// callers pass their options' closed_form_jacobian (on by default).
   bool closed_form_jacobian = false;
+  /// The states the directions live on, by increasing index (the rows of V); empty: all n.
+  std::vector<std::size_t> active_states;
 };
 
 /// The integrated flow: y(t0 + duration) and V(t0 + duration), or why not.
@@ -59,7 +66,7 @@ struct BlockFlow {
   MonodromyTermination termination = MonodromyTermination::kInvalidInput;
   std::string message;
   std::vector<double> final_state;  ///< y(t0 + duration)
-  Eigen::MatrixXd block;            ///< V(t0 + duration), n x k
+  Eigen::MatrixXd block;            ///< V(t0 + duration), m x k (m = n without active_states)
   int crossings = 0;
   long steps = 0;
   long rhs_evaluations = 0;         ///< of the augmented system
@@ -68,7 +75,7 @@ struct BlockFlow {
   long system_rhs_evaluations = 0;
 };
 
-/// Integrates (y, V) from (t0, y0, v0) to exactly t0 + duration, starting in the system's current
+/// Integrates (y, V) from (t0, y0, v0) (v0: m x k) to exactly t0 + duration, starting in the system's current
 /// region (left in the region at the end). The inputs are checked by the callers; `label` starts
 /// the failure messages (e.g. "monodromy").
 BlockFlow integrate_block(PiecewiseOdeSystem& system, std::span<const double> y0, const Eigen::MatrixXd& v0,
