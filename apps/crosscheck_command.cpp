@@ -20,6 +20,7 @@
 #include "harmonic/report_harmonic_balance.hpp"
 #include "simulation/time_simulation.hpp"
 #include "json_output.hpp"
+#include "strip_simulate.hpp"  // stability_line
 #include "numerics/angles.hpp"
 
 namespace stallflutter {
@@ -192,6 +193,7 @@ std::string crosscheck_report(const CrosscheckResult& r, const CrosscheckMessage
                    r.td_leakage);
   s += fmt::format("Time domain: {} cycles, {} steps, {:.3g} s wall time\n", r.td.cycles,
                    r.td.steps, r.td.wall_time_s);
+  if (r.stability) s += stability_line(*r.stability) + '\n';
   return s;
 }
 
@@ -261,6 +263,7 @@ std::string strip_crosscheck_report(const StripCrosscheckResult& r, int harmonic
   s += fmt::format("Transformed: {} settled period of {} samples\n", r.hbn.samples.periods, r.hbn.samples.q.rows());
   s += fmt::format("Time domain: {} cycles, {} steps, {:.3g} s wall time\n", run.summary.cycles, run.summary.steps,
                    run.summary.wall_time_s);
+  if (run.stability) s += stability_line(*run.stability) + '\n';
   return s;
 }
 
@@ -283,6 +286,7 @@ nlohmann::ordered_json strip_crosscheck_json(const StripCrosscheckResult& r) {
   td["periods"] = r.hbn.samples.periods;
   td["samples_per_period"] = r.hbn.samples.q.rows();
   td["wall_time_s"] = run.summary.wall_time_s;
+  td["stability"] = run.stability ? stability_json(*run.stability) : ordered_json();
   ordered_json hb = nullptr;
   ordered_json difference = nullptr;
   if (r.hb_available) {

@@ -89,6 +89,7 @@ ordered_json crosscheck_json(const CrosscheckResult& r, const CrosscheckMessages
   td["samples_per_period"] =
       samples.periods > 0 ? static_cast<long>(samples.q2.size()) / samples.periods : 0L;
   td["wall_time_s"] = r.td.wall_time_s;
+  td["stability"] = r.stability ? stability_json(*r.stability) : ordered_json();
 
   ordered_json hb = nullptr;
   if (r.hb.available) {

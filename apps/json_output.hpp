@@ -84,7 +84,8 @@ struct CrosscheckMessages {
 /// nested {mean, amplitude1, phase1_deg, amplitude2, phase2_deg} (HB-1 has no second harmonic:
 /// null there), or null with its message (the message is null for an available method).
 /// relative_difference: {hb: {frequency, q2_amplitude}, hb_report: {...}}, fractions of the
-/// time domain's value, a method null where it is unavailable.
+/// time domain's value, a method null where it is unavailable. td.stability: the settled
+/// cycle's Floquet analysis (stability_json), null without one.
 nlohmann::ordered_json crosscheck_json(const CrosscheckResult& result,
                                        const CrosscheckMessages& messages);
 

@@ -219,7 +219,7 @@ StudyDefinition load_study(const std::string& path) {
   if (const toml::table* a = root["analyses"].as_table()) {
     check_keys(path, *a, "analyses.", {"linear", "lco_speeds_m_s", "stability", "lco_method", "harmonics", "stability_loss"});
     s.analyses.linear = (*a)["linear"].value_or(true);
-    s.analyses.stability = (*a)["stability"].value_or(false);
+    s.analyses.stability = (*a)["stability"].value_or(true);
     s.analyses.stability_loss = (*a)["stability_loss"].value_or(false);
     if (const toml::node* m = a->get("lco_method")) {
       const std::string method = m->value_or(std::string());

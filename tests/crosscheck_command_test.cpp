@@ -16,8 +16,11 @@
 #include <string>
 #include <vector>
 
+#include "case_file.hpp"
 #include "cli_runner.hpp"
 #include "json_output.hpp"
+#include "stability/floquet.hpp"
+#include "studies/crosscheck.hpp"
 
 namespace {
 
@@ -89,6 +92,7 @@ TEST_F(CrosscheckCommandTest, Hb5AgreesWithTheSettledCycleAndHb1DoesNot) {
   EXPECT_TRUE(j.at("hb_message").is_null());
   EXPECT_TRUE(j.at("hb_report_message").is_null());
   EXPECT_DOUBLE_EQ(td.at("speed_m_s").get<double>(), 12.0);
+  EXPECT_EQ(td.at("stability").at("stable"), true) << td.dump();
   EXPECT_EQ(hb.at("harmonics").get<int>(), 5);
   EXPECT_EQ(hb.at("termination").get<std::string>(), "converged");
   EXPECT_EQ(report.at("termination").get<std::string>(), "converged");
@@ -165,7 +169,7 @@ TEST_F(CrosscheckCommandTest, TextIsASideBySideTable) {
        {"quantity", "time domain", "HB-N (N=5)", "HB-1 (report)", "HB-N - TD", "HB-1 - TD",
         "frequency (Hz)", "reduced frequency", "q1 mean", "q2 amplitude 1", "alpha phase 2 (deg)",
         "relative, in %", "HB-5: converged", "HB-1: converged", "TD leakage",
-        "settled periods of", "cycles"}) {
+        "settled periods of", "cycles", "Stability         stable (largest Floquet multiplier |mu| = 0.3576"}) {
     EXPECT_NE(r.out.find(expected), std::string::npos) << "'" << expected << "' not in:\n" << r.out;
   }
   // HB-1's second harmonic is unavailable: its cells and its differences are "-".
@@ -219,6 +223,32 @@ TEST_F(CrosscheckCommandTest, HarmonicsOutOfRangeNameTheFlag) {
 
 // The JSON of an HB-N that did not converge, which the shipped case does not produce: the
 // method is null, with its message, and so is its relative difference.
+TEST(Crosscheck, TheSettledCyclesStabilityIsTheFullMonodromysOfThatCycle) {
+  // The cross-check's Floquet analysis (the Krylov default) of its own, tightened cycle at 12 m/s,
+  // against the full monodromy of the same cycle: |mu| to 1e-8, the same verdict; and the
+  // branch's value there (validation/REPORT.md section 6, the case's tolerances: 0.357655) to
+  // 1e-5, the two cycles being settled to 1e-9 and to the case's tolerance.
+  const stallflutter::Case c = stallflutter::load_case(shipped_case("stall-flutter-lco.toml"), {});
+  stallflutter::CrosscheckOptions options;
+  options.harmonics = 5;
+  options.simulation = c.simulation;
+  const stallflutter::CrosscheckResult r = stallflutter::run_crosscheck(c.model, 12.0, c.disturbance, options);
+  ASSERT_TRUE(r.usable()) << r.message;
+  ASSERT_TRUE(r.stability.has_value());
+  ASSERT_TRUE(r.stability->usable()) << r.stability->message;
+  stallflutter::FloquetOptions full;
+  full.method = stallflutter::FloquetMethod::kFullMonodromy;
+  const stallflutter::FloquetResult reference = stallflutter::floquet_multipliers(c.model, 12.0, r.td.cycle, full);
+  ASSERT_TRUE(reference.usable()) << reference.message;
+  EXPECT_NEAR(r.stability->largest_nontrivial_modulus, reference.largest_nontrivial_modulus, 1e-8);
+  EXPECT_EQ(r.stability->stable, reference.stable);
+  EXPECT_TRUE(r.stability->stable);
+  EXPECT_NEAR(r.stability->largest_nontrivial_modulus, 0.357655, 1e-5);
+
+  options.stability = false;
+  EXPECT_FALSE(stallflutter::run_crosscheck(c.model, 12.0, c.disturbance, options).stability.has_value());
+}
+
 TEST(CrosscheckJson, UnavailableMethodIsNullWithItsMessage) {
   stallflutter::CrosscheckResult r;
   r.termination = stallflutter::CrosscheckTermination::kCompared;

@@ -115,6 +115,21 @@ TEST_F(StripCrosscheckCliTest, CrosscheckOnAStripCaseComparesEveryModeAndWritesT
   EXPECT_NEAR(h["frequency_hz"].get<double>() / j["hb"]["frequency_hz"].get<double>(), 1.0, 1e-6);
   EXPECT_NEAR(h["q2_amplitude"].get<double>() / j["hb"]["modal_amplitudes"][1].get<double>(), 1.0, 1e-6);
 
+  // The settled cycle's Floquet stability, against `simulate`'s of the cycle it settles into at
+  // the case's own (looser) tolerances: the same verdict, |mu| to 1e-4 (the two cycles differ by
+  // their settle tolerances, 1e-9 against the case's).
+  const nlohmann::json& stability = j["td"]["stability"];
+  ASSERT_TRUE(stability.is_object()) << j["td"].dump();
+  ASSERT_EQ(stability["ok"], true) << stability.dump();
+  std::vector<std::string> simulate = {"simulate", strip, "--speed", "12"};
+  simulate.insert(simulate.end(), set.begin(), set.end());
+  const nlohmann::json sim = run_json(simulate);
+  ASSERT_EQ(sim["stability"]["ok"], true) << sim.dump();
+  EXPECT_EQ(stability["stable"], sim["stability"]["stable"]);
+  EXPECT_EQ(stability["stable"], true);
+  EXPECT_NEAR(stability["largest_multiplier_modulus"].get<double>(),
+              sim["stability"]["largest_multiplier_modulus"].get<double>(), 1e-4);
+
   const testing::Csv csv = testing::read_csv(dir_ / "table.csv");
   EXPECT_EQ(csv.header, "quantity,unit,time_domain,hb,hb_report");
   ASSERT_EQ(csv.rows.size(), 11u);  // frequency, reduced frequency, 4 x (mean, amplitude), alpha
@@ -127,6 +142,7 @@ TEST_F(StripCrosscheckCliTest, CrosscheckOnAStripCaseComparesEveryModeAndWritesT
   EXPECT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("Strip theory: 4 modes, 4 stations"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("q4 amplitude 1"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("Stability         stable (largest Floquet multiplier"), std::string::npos) << text.out;
 }
 
 TEST_F(StripCrosscheckCliTest, CrosscheckOnAStripCaseRefusesAnImpulseNamingTheCaseFile) {

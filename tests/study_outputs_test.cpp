@@ -301,7 +301,7 @@ TEST_F(StudyHbnCliTest, OnAStripCaseTheInterpolatedBranchIsHbnAtTheSpeedAsHbMeth
   const std::string s = path("strip.toml");
   std::ofstream(s) << "case = \"" << wing_path << "\"\n"
                    << "[sampling]\nsamples = 1\n[analyses]\nlinear = false\nlco_speeds_m_s = [12.0, 13.0]\n"
-                   << "lco_method = \"hbn\"\nharmonics = 4\n"
+                   << "lco_method = \"hbn\"\nharmonics = 4\nstability = false\n"
                    << "[[inputs]]\nkey = \"geometry.root_angle_deg\"\ndistribution = \"list\"\nvalues = [8.05]\n";
   ASSERT_EQ(run({"study", s, "--out", path("strip.csv")}).exit_code, 0);
   const testing::Csv csv = testing::read_csv(path("strip.csv"));  // its header is the hash line

@@ -686,7 +686,9 @@ def crosscheck(case: Case, speed_m_s: Optional[float] = None, *, harmonics: int 
 
     Returns:
         Result: the fields of ``crosscheck --json``: td, hb (HB-N) and hb1 objects, each with
-        frequency_hz (Hz) and the harmonics of q1, q2 and alpha_deg, and their differences.
+        frequency_hz (Hz) and the harmonics of q1, q2 and alpha_deg, and their differences;
+        td.stability is the settled cycle's Floquet stability (stable, largest_multiplier_modulus,
+        as simulate's).
 
     Raises:
         ValueError, SolverError: as the command's exit codes 2 and 3.

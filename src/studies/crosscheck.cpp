@@ -137,6 +137,7 @@ CrosscheckResult run_crosscheck(const ModelDefinition& definition, double speed_
   out.time_domain.q1 = summarize(q1, phase_q2);
   out.time_domain.q2 = summarize(q2, phase_q2);
   out.time_domain.alpha_deg = summarize(alpha, phase_q2);
+  if (options.stability) out.stability = floquet_multipliers(definition, speed_m_s, out.td.cycle);
 
   // HB-N from the transformed cycle, all its harmonics; failing that from its first harmonics;
   // failing that by steps in N.

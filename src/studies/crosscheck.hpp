@@ -2,8 +2,10 @@
 /// @file
 /// The cross-check the project exists for: the settled time-domain limit cycle, transformed,
 /// against HB-N (same model, N harmonics) and the report's HB-1 at the same speed, both started
-/// from the transformed cycle.
+/// from the transformed cycle; with the cycle's Floquet stability (on by default, as in `sweep`
+/// and `simulate`).
 
+#include <optional>
 #include <string>
 
 #include "harmonic/harmonic_balance_n.hpp"
@@ -11,6 +13,7 @@
 #include "harmonic/spectrum.hpp"
 #include "simulation/time_simulation.hpp"
 #include "model/model_definition.hpp"
+#include "stability/floquet.hpp"
 
 namespace stallflutter {
 
@@ -35,6 +38,9 @@ struct CrosscheckOptions {
   int spectrum_periods = 2;   ///< periods of the settled cycle transformed, >= 1
   SimulationOptions simulation;  ///< the time domain (settle tolerance etc.)
   HarmonicBalanceOptions report;  ///< the report's HB-1
+  /// The Floquet multipliers of the settled cycle (floquet_multipliers with its defaults; strip
+  /// theory: the strip run's, StripRunOptions::floquet).
+  bool stability = true;
 
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
@@ -56,6 +62,8 @@ struct CrosscheckResult {
   CycleDescription time_domain, hb, hb_report;
   HbnResult hbn;
   Hb1Result hb1;
+  /// The settled cycle's Floquet analysis (CrosscheckOptions::stability and a limit cycle).
+  std::optional<FloquetResult> stability;
   /// (method - time domain) / time domain.
   double hb_frequency_difference = 0.0, hb_q2_amplitude_difference = 0.0;
   double report_frequency_difference = 0.0, report_q2_amplitude_difference = 0.0;

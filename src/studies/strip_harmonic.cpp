@@ -141,7 +141,7 @@ StripCrosscheckResult run_strip_crosscheck(const ModelDefinition& definition, co
   climb.harmonics = options.harmonics;
   climb.max_iterations = HbnOptions{}.max_iterations;
   climb.cycle_samples = std::max(sim.harmonic_samples, 2 * (options.harmonics + 1));
-  climb.run.stability = false;
+  climb.run.stability = options.stability;
   if (std::string why; !climb.IsValid(&why)) {
     out.message = why;
     return out;

@@ -107,7 +107,8 @@ struct StripCrosscheckResult {
 };
 
 /// The cross-check of a strip case at speed_m_s: the time domain at
-/// crosscheck_simulation_options(options.simulation) (no Floquet analysis), its settled period
+/// crosscheck_simulation_options(options.simulation) (with the Floquet analysis of its cycle,
+/// hbn.run.stability, if options.stability), its settled period
 /// sampled at that many samples (harmonic_samples, >= 512), HB-N climbing to options.harmonics.
 /// options.spectrum_periods and options.report (the report's HB-1, a two-mode method) are not
 /// used. kNoLimitCycle: no settled cycle; a run that did not start says why in the message.

@@ -68,8 +68,9 @@ struct StudyAnalyses {
   LcoMethod lco_method = LcoMethod::kTimeDomain;
   int harmonics = 8;  ///< N of HB-N (kHbn, stability_loss), >= 1; sweep's default
   /// The Floquet stability of each limit cycle (1 stable, 0 not). kHbn: the verdict of the
-  /// segment's branch point nearer to U.
-  bool stability = false;
+  /// segment's branch point nearer to U (Floquet at every branch point: on a strip case the
+  /// costliest part of a sample). On by default, as in `sweep` and `crosscheck`.
+  bool stability = true;
   /// The output stability_lost_speed_m_s (stability_lost_speed below) of the sample's HB-N
   /// branch over the speeds' range (at least two speeds).
   bool stability_loss = false;
