@@ -10,6 +10,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -17,6 +18,7 @@
 #include <system_error>
 
 #include "output_files.hpp"
+#include "stability/floquet.hpp"
 
 namespace stallflutter {
 
@@ -210,6 +212,17 @@ std::string speed_text(bool exists, double speed_m_s) {
 }
 
 std::string case_title(const Case& c) { return c.model.name.empty() ? c.source_path : c.model.name; }
+
+std::string stability_line(const FloquetResult& f) {
+  if (!f.usable()) return "Stability         not determined: " + f.message;
+  std::complex<double> largest = 0.0;
+  for (const std::complex<double>& m : f.multipliers) {
+    if (m != f.trivial && std::abs(m) > std::abs(largest)) largest = m;
+  }
+  return fmt::format("Stability         {} (largest Floquet multiplier |mu| = {:.6g}, {:.6g}{:+.6g}i; trivial one - 1 = {:.1e})",
+                     f.stable ? "stable" : "unstable", std::abs(largest), largest.real(), largest.imag(),
+                     std::abs(f.trivial - 1.0));
+}
 
 bool same_file(const std::string& a, const std::string& b) {
   if (a == b) return true;

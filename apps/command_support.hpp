@@ -22,6 +22,8 @@
 
 namespace stallflutter {
 
+struct FloquetResult;
+
 /// A bad option value; reported like a bad case file (exit code 2).
 class UsageError : public std::runtime_error {
  public:
@@ -131,6 +133,10 @@ std::string speed_text(bool exists, double speed_m_s);
 
 /// The case's name, or its file if it has none (the title of a plot or a table).
 std::string case_title(const Case& c);
+
+/// "Stability ...": a settled cycle's Floquet verdict in the text reports of `simulate` (both
+/// systems) and `crosscheck`.
+std::string stability_line(const FloquetResult& f);
 
 /// The same file named two ways (equal once lexically normalised).
 bool same_file(const std::string& a, const std::string& b);

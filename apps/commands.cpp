@@ -36,17 +36,6 @@
 
 namespace stallflutter {
 
-std::string stability_line(const FloquetResult& f) {
-  if (!f.usable()) return "Stability         not determined: " + f.message;
-  std::complex<double> largest = 0.0;
-  for (const std::complex<double>& m : f.multipliers) {
-    if (m != f.trivial && std::abs(m) > std::abs(largest)) largest = m;
-  }
-  return fmt::format("Stability         {} (largest Floquet multiplier |mu| = {:.6g}, {:.6g}{:+.6g}i; trivial one - 1 = {:.1e})",
-                     f.stable ? "stable" : "unstable", std::abs(largest), largest.real(), largest.imag(),
-                     std::abs(f.trivial - 1.0));
-}
-
 namespace {
 
 // ------------------------------------------------------------------------------------------

@@ -15,12 +15,12 @@
 
 #include "case_file.hpp"
 #include "command_context.hpp"
+#include "command_support.hpp"
 #include "studies/crosscheck.hpp"
 #include "studies/strip_harmonic.hpp"
 #include "harmonic/report_harmonic_balance.hpp"
 #include "simulation/time_simulation.hpp"
 #include "json_output.hpp"
-#include "strip_simulate.hpp"  // stability_line
 #include "numerics/angles.hpp"
 
 namespace stallflutter {

@@ -40,9 +40,6 @@ struct StationsRequest {
 /// (end, cycle, or times in [0, duration_s] s).
 StationsRequest parse_stations_at(const std::string& path, const std::string& when, double duration_s);
 
-/// "Stability ..." of `simulate`'s report (defined in commands.cpp, shared by both systems).
-std::string stability_line(const FloquetResult& f);
-
 /// The history CSV of a strip run: the two-mode columns (kHistoryCsvHeader; alpha, CL, CM, h and
 /// theta those of the monitor station), then q3..qn, q3_rate_per_s..qn_rate_per_s,
 /// alpha_tip_deg and alpha_monitor_deg.

@@ -15,14 +15,14 @@ namespace stallflutter::variational {
 
 namespace {
 
-// out = J_AA V for a small block: J_AA in `padded` (column-major, leading dimension ld, a
-// multiple of 4, the padding rows zero), V and out m x k column-major. Rows and columns in fours,
-// with 16 independent accumulators: the multiply-adds are then bound by their throughput, not by
-// the latency of a single column's chain (on the two-mode wing's 11 x 11 blocks, 0.6 of the time
-// of Eigen's coefficient-wise product, measured on the kernel alone).
 // Two doubles, GCC's and clang's vector extension (SSE2 here, NEON on ARM).
 using Double2 = double __attribute__((vector_size(16)));
 
+// out = J_AA V for a small block: J_AA in `padded` (column-major, leading dimension ld, a
+// multiple of 4, the padding rows zero), V and out m x k column-major; kCols columns of V at a
+// time. Four rows by kCols columns of independent accumulators: the multiply-adds are bound by
+// their throughput, not by the latency of one column's chain as in Eigen's coefficient-wise
+// product (docs/model.md 9a: the sweep's Floquet of the two-mode wing).
 template <std::size_t kCols>
 void multiply_columns(const double* padded, std::size_t ld, const double* v, double* out, std::size_t m) {
   for (std::size_t r0 = 0; r0 < m; r0 += 4) {
