@@ -10,15 +10,20 @@
 // krylov the largest |mu| and its difference to the full monodromy's.
 // The same three on the strip-theory case itself (issue 16's third "Done when"): the 2 + 2-mode,
 // 16-station cycle of cases/stall-flutter-strip.toml at 12 m/s (88 states), settled tightly;
-// BM_Strip* (the plain period at the Krylov integration's tolerances, 1e-9 / 1e-11, fehlberg78).
+// BM_Strip* (the plain period at the Krylov integration's tolerances, 1e-9 / 1e-11, fehlberg78),
+// and BM_StripHill: Hill's method on the HB-N of that cycle (N = 8, 16), its cost in periods by time.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
+#include <complex>
 #include <cstdio>
+#include <map>
 #include <vector>
 
 #include "../apps/case_file.hpp"
 #include "../tests/test_systems.hpp"
+#include "harmonic/strip_harmonic_balance.hpp"
 #include "integrators/event_driven_integration.hpp"
 #include "integrators/odeint_integrator.hpp"
 #include "stability/floquet.hpp"
@@ -135,6 +140,7 @@ BENCHMARK(BM_FullMonodromy)->Unit(benchmark::kMillisecond)->UseRealTime()->Itera
 // The strip case's settled cycle and its system.
 struct StripSetup {
   Case c;
+  SettledSamples samples;
   std::vector<double> y0;
   double tau0 = 0.0, period_tau = 0.0;
   long plain_rhs = 0;
@@ -151,6 +157,7 @@ const StripSetup& strip_setup() {
     StripRunOptions run_options;
     run_options.stability = false;
     const StripRun run = simulate_strip(r.c.model, *r.c.strip, 12.0, r.c.disturbance, options, run_options);
+    r.samples = run.summary.cycle.samples;
     r.y0 = run.summary.cycle.samples.state_at_tau0;
     r.tau0 = run.summary.cycle.samples.tau0;
     r.period_tau = run.summary.cycle.samples.period_tau;
@@ -211,6 +218,73 @@ void BM_StripFullMonodromy(benchmark::State& state) {
   strip_floquet(state, options);
 }
 BENCHMARK(BM_StripFullMonodromy)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// Hill's method on the HB-N of the same cycle (StripHarmonicBalance::hill_exponents): the
+// largest nontrivial exponent by Newton from the Krylov multiplier's log(mu) / T, on HB-N
+// solutions climbed from the cycle's samples (N = 1, 2, 4, 8, 16; the argument is N). The
+// counter `periods` is its time over the plain period's, both timed in this run.
+void BM_StripHill(benchmark::State& state) {
+  const StripSetup& s = strip_setup();
+  if (s.y0.empty()) state.SkipWithError("the strip case did not settle");
+  const int harmonics = static_cast<int>(state.range(0));
+  static std::map<int, StripHbnSolution> solutions;
+  static std::complex<double> seed;
+  if (solutions.empty()) {
+    StripAeroelasticSystem system = strip_system(s);
+    SimulationOptions options = s.c.simulation;
+    options.cvode.tolerances = {1e-10, 1e-12};
+    const StripCycleSamples samples = strip_cycle_samples(system, s.samples, options, 1024);
+    StripHbnSolution x;
+    for (int n : {1, 2, 4, 8, 16}) {
+      HbnOptions ho;
+      ho.harmonics = n;
+      const StripHarmonicBalance hb(*s.c.strip, s.c.model.aero, s.c.model.root_angle_rad, 12.0, ho);
+      const StripHbnResult r = hb.solve(n == 1 ? hb.guess_from_samples(samples) : x.resized(n));
+      if (!r.converged()) break;
+      x = r.solution;
+      solutions[n] = x;
+    }
+    StripAeroelasticSystem fs = strip_system(s);
+    FloquetOptions f = strip_floquet_defaults();
+    f.start_tau = s.tau0;
+    const FloquetResult k = floquet_multipliers(fs, s.y0, s.period_tau, f);
+    for (const std::complex<double>& mu : k.multipliers) {
+      if (k.usable() && mu != k.trivial) {
+        seed = std::log(mu) / s.period_tau;
+        break;
+      }
+    }
+  }
+  if (!solutions.contains(harmonics)) {
+    state.SkipWithError("no HB-N solution");
+    return;
+  }
+  HbnOptions ho;
+  ho.harmonics = harmonics;
+  const StripHarmonicBalance hb(*s.c.strip, s.c.model.aero, s.c.model.root_angle_rad, 12.0, ho);
+  std::vector<HillExponent> e;
+  for (auto _ : state) {
+    e = hb.hill_exponents(solutions[harmonics], {seed});
+    benchmark::DoNotOptimize(e.data());
+  }
+  if (e.empty() || !e.front().converged()) {
+    state.SkipWithError(e.empty() ? "no exponent" : e.front().message.c_str());
+    return;
+  }
+  // The plain period's time in the same run, for the cost in periods (the machine's noise cancels).
+  static const double plain_ms = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 200; ++i) benchmark::DoNotOptimize(strip_plain_rhs(s));
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 200.0;
+  }();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 20; ++i) benchmark::DoNotOptimize(hb.hill_exponents(solutions[harmonics], {seed}).data());
+  const double hill_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 20.0;
+  state.counters["periods"] = hill_ms / plain_ms;
+  state.counters["newton_steps"] = e.front().iterations;
+  state.counters["largest_mu"] = std::abs(e.front().multiplier);
+}
+BENCHMARK(BM_StripHill)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

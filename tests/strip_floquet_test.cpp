@@ -91,9 +91,11 @@ TEST(StripFloquet, DominantMultipliersOfTheSixteenStationCycleAgreeWithTheFullMo
   krylov.start_tau = s.tau0;
   const FloquetResult dominant = floquet_multipliers(system, s.state_at_tau0, s.period_tau, krylov);
   ASSERT_TRUE(dominant.usable()) << dominant.BriefReport();
-  // Issue 16: 1e-8 in modulus (Krylov at 1e-9 with residuals 1e-8, measured 1.5e-9 off; the
-  // full monodromy at 1e-10).
-  EXPECT_NEAR(dominant.largest_nontrivial_modulus, reference.largest_nontrivial_modulus, 1e-8);
+  // Krylov at 1e-9 with Ritz residuals <= 1e-6 (strip_floquet_defaults: the directional
+  // differences leave a residual floor of about 2e-7 on this cycle while the Ritz value has
+  // settled), the full monodromy at 1e-10: measured 1.9e-8 apart, bound 1e-7.
+  EXPECT_NEAR(dominant.largest_nontrivial_modulus, reference.largest_nontrivial_modulus, 1e-7);
+  EXPECT_LE(dominant.products, 12) << "the residual floor is not chased";
   EXPECT_EQ(dominant.stable, reference.stable);
   EXPECT_TRUE(reference.stable);
   // The largest is a real multiplier inside the unit circle (a stable cycle, well away from 1).

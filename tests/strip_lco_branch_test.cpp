@@ -209,6 +209,52 @@ TEST(StripLcoBranch, ItsPointAtThirteenMetresPerSecondMeetsTheSettledTimeDomainC
   EXPECT_LT(amplitude_error[1], 0.1 * amplitude_error[0]);
 }
 
+TEST(StripLcoBranch, HillsMultipliersAlongTheBranchAreTheTimeDomainFloquetOfEveryPointsHbnState) {
+  // The HB-8 branch from 12 m/s up to 13 m/s with stability by both methods: the time domain's
+  // Floquet through every point's HB-8 state and Hill's method on the HB-8 solution, seeded by
+  // the time domain at the first point only. Each differs from the settled cycle's multiplier by
+  // its own HB-8 error (Hill's: the truncated cycle's, 2.6e-5 at 12 m/s on 16 stations,
+  // tests/strip_hill_test.cpp; the time domain's: the orbit's closure, 1e-5 against the settled
+  // 0.354988 below), both growing with the amplitude as HB-8's: measured 6.7e-5 at most up to
+  // 13.1 m/s, bound 2e-4. At HB-4 the same comparison differs by up to 3.5e-3 (HB-4's 2e-2 in
+  // the modal amplitudes at 13 m/s), so the agreement is HB-8's and not a coincidence.
+  const Case c = strip_case(8);
+  ASSERT_TRUE(hb4_at_12().converged());
+  StripLcoBranchOptions o = branch_options();
+  o.harmonics = 8;
+  const StripHarmonicBalance hb8(*c.strip, c.model.aero, c.model.root_angle_rad, 12.0, [] {
+    HbnOptions h;
+    h.harmonics = 8;
+    return h;
+  }());
+  const StripHbnResult start = hb8.solve(hb4_at_12().solution.resized(8));
+  ASSERT_TRUE(start.converged()) << start.FullReport();
+  o.stability = true;
+  o.continuation.parameter_max = 13.0;
+  o.stability_method = StripBranchStability::kTimeDomain;
+  const StripLcoBranch td = continue_strip_lco_branch(c.model, *c.strip, 12.0, start.solution, 1.0, o);
+  o.stability_method = StripBranchStability::kHill;
+  const StripLcoBranch hill = continue_strip_lco_branch(c.model, *c.strip, 12.0, start.solution, 1.0, o);
+  ASSERT_GE(td.points.size(), 4u) << td.BriefReport();
+  ASSERT_EQ(hill.points.size(), td.points.size()) << hill.BriefReport();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < td.points.size(); ++i) {
+    ASSERT_TRUE(td.points[i].stability_known && hill.points[i].stability_known) << "point " << i;
+    EXPECT_EQ(hill.points[i].stable, td.points[i].stable) << "at " << td.points[i].speed_m_s << " m/s";
+    worst = std::max(worst, std::abs(hill.points[i].largest_multiplier - td.points[i].largest_multiplier));
+  }
+  RecordProperty("largest_difference", fmt::format("{:.2e}", worst));
+  EXPECT_LT(worst, 2e-4);
+  // The first point is the time domain's itself (the seed), the others Hill's own.
+  EXPECT_EQ(hill.points.front().largest_multiplier, td.points.front().largest_multiplier);
+  EXPECT_NE(hill.points[1].largest_multiplier, td.points[1].largest_multiplier);
+  StripLcoBranchOptions bad = o;
+  bad.hill.max_iterations = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("HillOptions::max_iterations = 0"), std::string::npos) << why;
+}
+
 TEST(StripLcoBranch, WithStabilityItsStartIsStableWithTheSettledCyclesFloquetMultiplier) {
   // At 12 m/s the time domain settles: the cycle is stable, and the largest nontrivial Floquet
   // multiplier of the branch's first point (from the HB-4 state and period) is the settled

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <memory>
 #include <numbers>
 #include <span>
@@ -24,6 +25,7 @@
 #include "numerics/angles.hpp"
 #include "sections.hpp"
 #include "simulation/time_simulation.hpp"
+#include "stability/floquet.hpp"
 #include "studies/strip_harmonic.hpp"
 #include "studies/strip_simulation.hpp"
 
@@ -388,6 +390,60 @@ void strip_stall(Report& r, const fs::path& root, const fs::path& data) {
            " |");
     r.line(modal + " | " + r.check(fmt::format("strip HB-16 vs TD at {} m/s: modal amplitudes", speed), worst, 1e-4) +
            " |");
+  }
+  r.line();
+
+  // Hill's method on the HB-N cycles against the full monodromy of the settled one.
+  r.line("**Floquet multipliers by Hill's method** (2 + 2 modes, 16 stations, 12 m/s; docs/model.md 9a): the HB-N");
+  r.line("climb above, each cycle's trivial and largest nontrivial exponents by Newton from log(mu) / T of the full");
+  r.line("monodromy of the settled cycle (CVODE 1e-10), against that monodromy's multipliers. The trivial one's");
+  r.line("distance from 1 measures Hill's own error (the AFT quadrature of the kinks and the truncation).");
+  r.line();
+  r.line("| N | trivial, abs(mu) - 1 | largest nontrivial abs(mu) | difference to the full monodromy | Newton steps | |");
+  r.line("| --- | --- | --- | --- | --- | --- |");
+  {
+    const ModelDefinition d = with_modes(c.model, 2, 16);
+    const StripStructure s = strip_structure_of(d).structure;
+    const StripHbnClimb climb = climb_to(d, c.disturbance, s, 12.0, options, 16);
+    const SettledSamples& cycle = climb.run.summary.cycle.samples;
+    FloquetOptions full;
+    full.method = FloquetMethod::kFullMonodromy;
+    full.start_tau = cycle.tau0;
+    StripAeroelasticSystem system(s, d.aero, d.root_angle_rad, 12.0);
+    const FloquetResult f = climb.run.summary.outcome == Outcome::kLimitCycle
+                                ? floquet_multipliers(system, cycle.state_at_tau0, cycle.period_tau, full)
+                                : FloquetResult{};
+    std::vector<std::complex<double>> seeds;
+    if (f.usable()) {
+      seeds.push_back(std::log(f.trivial) / cycle.period_tau);
+      for (const std::complex<double>& mu : f.multipliers) {
+        if (mu != f.trivial) {
+          seeds.push_back(std::log(mu) / cycle.period_tau);
+          break;
+        }
+      }
+    }
+    double last_trivial = 1.0, last_difference = 1.0;
+    for (const StripHbnResult& h : climb.climb) {
+      if (h.solution.harmonics < 4 || seeds.size() != 2) continue;
+      HbnOptions o;
+      o.harmonics = h.solution.harmonics;
+      const StripHarmonicBalance hb(s, d.aero, d.root_angle_rad, 12.0, o);
+      const std::vector<HillExponent> e = hb.hill_exponents(h.solution, seeds);
+      if (!e[0].converged() || !e[1].converged()) {
+        r.line(fmt::format("| {} | {} | {} | | | |", o.harmonics, e[0].message, e[1].message));
+        continue;
+      }
+      last_trivial = std::abs(std::abs(e[0].multiplier) - 1.0);
+      last_difference = std::abs(std::abs(e[1].multiplier) - f.largest_nontrivial_modulus);
+      r.line(fmt::format("| {} | {:.1e} | {:.9f} | {:.1e} | {} | {} |", o.harmonics, std::abs(e[0].multiplier) - 1.0,
+                         std::abs(e[1].multiplier), std::abs(e[1].multiplier) - f.largest_nontrivial_modulus,
+                         e[1].iterations,
+                         o.harmonics == 16 ? r.check("strip Hill HB-16: trivial multiplier", last_trivial, 1e-6) : ""));
+    }
+    r.line(fmt::format("| full monodromy | {:.1e} | {:.9f} | | | {} |", f.usable() ? std::abs(f.trivial) - 1.0 : 1.0,
+                       f.largest_nontrivial_modulus,
+                       r.check("strip Hill HB-16: largest multiplier vs the full monodromy", last_difference, 1e-5)));
   }
   r.line();
 }

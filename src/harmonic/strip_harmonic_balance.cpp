@@ -83,34 +83,38 @@ bool StripHarmonicBalance::valid(std::string* why) const {
 
 void StripHarmonicBalance::impedance(double nu, const SpeedTerms& speed, Eigen::MatrixXcd& g,
                                      Eigen::MatrixXcd* dg) const {
+  impedance_at(Complex(0.0, nu), speed, g, dg);
+  if (dg != nullptr) *dg *= kI;  // d/dnu = i d/ds on s = i nu
+}
+
+void StripHarmonicBalance::impedance_at(Complex s, const SpeedTerms& speed, Eigen::MatrixXcd& g,
+                                        Eigen::MatrixXcd* dg) const {
   const Eigen::MatrixXd& m = system_.structure().mass;
-  g = (speed.stiffness - nu * nu * m).cast<Complex>() + kI * nu * speed.damping.cast<Complex>();
-  if (dg != nullptr) *dg = (-2.0 * nu * m).cast<Complex>() + kI * speed.damping.cast<Complex>();
+  g = speed.stiffness.cast<Complex>() + s * speed.damping.cast<Complex>() + (s * s) * m.cast<Complex>();
+  if (dg != nullptr) *dg = speed.damping.cast<Complex>() + (2.0 * s) * m.cast<Complex>();
   // Noncirculatory loads per phasor, in the station's own time: s1 rho alpha' + s2 rho^2 theta''
-  // + s3 rho theta' (the header's G(nu)).
+  // + s3 rho theta' (the header's G(nu) at i nu = s).
   for (int x = 0; x < 2; ++x) {
     const OneraLoadCoefficients& k = x == 0 ? lift_ : moment_;
-    const Complex on_rate_theta = (k.s1 + k.s3) * kI * nu;
-    const double on_rate_h = k.s1 * nu * nu, on_acceleration = -k.s2 * nu * nu;
-    g -= on_rate_theta * rate_theta_[x].cast<Complex>() +
-         (on_rate_h * rate_h_[x] + on_acceleration * acceleration_theta_[x]).cast<Complex>();
+    g -= ((k.s1 + k.s3) * s) * rate_theta_[x].cast<Complex>() - (k.s1 * s * s) * rate_h_[x].cast<Complex>() +
+         (k.s2 * s * s) * acceleration_theta_[x].cast<Complex>();
     if (dg != nullptr) {
-      *dg -= (k.s1 + k.s3) * kI * rate_theta_[x].cast<Complex>() +
-             (2.0 * k.s1 * nu * rate_h_[x] - 2.0 * k.s2 * nu * acceleration_theta_[x]).cast<Complex>();
+      *dg -= (k.s1 + k.s3) * rate_theta_[x].cast<Complex>() - (2.0 * k.s1 * s) * rate_h_[x].cast<Complex>() +
+             (2.0 * k.s2 * s) * acceleration_theta_[x].cast<Complex>();
     }
   }
-  // Circulatory loads a0 C(i nu rho) w per chord ratio rho, w = ((1 + i nu rho) Theta - i nu H) Q.
+  // Circulatory loads a0 C(rho s) w per chord ratio rho, w = ((1 + rho s) Theta - s H) Q.
   for (const StripCirculationGroup& group : circulation_) {
     const double rho = group.chord_ratio;
-    Complex c = lag_.direct, dc = 0.0;  // C(i nu rho) and its derivative in nu
+    Complex c = lag_.direct, dc = 0.0;  // C(rho s) and its derivative in s
     for (std::size_t k = 0; k < lag_.pole_count(); ++k) {
-      const Complex den = kI * nu * rho + lag_.poles[k];
+      const Complex den = rho * s + lag_.poles[k];
       c += lag_.residues[k] / den;
-      dc += -kI * rho * lag_.residues[k] / (den * den);
+      dc += -rho * lag_.residues[k] / (den * den);
     }
     const Eigen::MatrixXcd on_theta = group.on_theta.cast<Complex>(), on_h = group.on_h.cast<Complex>();
-    g -= (c * (1.0 + kI * nu * rho)) * on_theta - (c * kI * nu) * on_h;
-    if (dg != nullptr) *dg -= (dc * (1.0 + kI * nu * rho) + c * kI * rho) * on_theta - (dc * kI * nu + c * kI) * on_h;
+    g -= (c * (1.0 + rho * s)) * on_theta - (c * s) * on_h;
+    if (dg != nullptr) *dg -= (dc * (1.0 + rho * s) + c * rho) * on_theta - (dc * s + c) * on_h;
   }
 }
 
@@ -233,61 +237,123 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian_at(const Eigen::VectorXd& v, int 
   // E1 = E0 D1 and E2 = E0 D1^2, each block is a multiplication operator of a pointwise
   // derivative times a polynomial in D1 (as HarmonicBalanceN::jacobian).
   const StripStructure& st = system_.structure();
+  const Eigen::MatrixXd& d1 = basis_.d1;
+  const Eigen::MatrixXd& d2 = basis_.d2;
+  for_each_stall_linearisation(v, phase_mode, false, [&](Eigen::Index s, int load, const Eigen::MatrixXd& means) {
+    const double rho = rho_[s];
+    const Eigen::Index col = (nq + 2 * s + load) * w;
+    jac.block(col, col, w, w) = (rho * rho * omega * omega) * d2 +
+                                omega * (basis_.multiplication_operator(means.col(kStallR1)) * d1) +
+                                basis_.multiplication_operator(means.col(kStallR2));
+    const Eigen::MatrixXd t_alpha = basis_.multiplication_operator(means.col(kStallAlpha));
+    const Eigen::MatrixXd t_rate = basis_.multiplication_operator(means.col(kStallRate));
+    const Eigen::MatrixXd t_alpha_d1 = t_alpha * d1, t_rate_d1 = t_rate * d1, t_rate_d2 = t_rate * d2;
+    for (Eigen::Index k = 0; k < nq; ++k) {
+      const double th = st.theta(s, k), h = st.h_qc(s, k);
+      jac.block(col, k * w, w, w) =
+          th * t_alpha - (h * omega) * t_alpha_d1 + (th * omega) * t_rate_d1 - (h * omega * omega) * t_rate_d2;
+    }
+    // The projection's coefficients are the first 2N + 1 means, doubled but for the mean.
+    Eigen::VectorXd column = 2.0 * means.col(kStallOmega).head(w);
+    column[0] *= 0.5;
+    omega_column.segment(col, w) = column + (2.0 * rho * rho * omega) * (d2 * v.segment(col, w));
+  });
+  jac.col(omega_slot) = omega_column;  // the phase mode's a1 is fixed: its column is omega's
+  return jac;
+}
+
+void StripHarmonicBalance::for_each_stall_linearisation(
+    const Eigen::VectorXd& v, int phase_mode, bool hill_operator,
+    const std::function<void(Eigen::Index, int, const Eigen::MatrixXd&)>& use) const {
+  const Eigen::Index w = width_, nq = n_modes_, ns = n_stations_;
+  const double omega = v[phase_mode * w + 1];
+  const Eigen::MatrixXd q = modal_matrix(v, phase_mode);
+  const StripStructure& st = system_.structure();
   const Eigen::MatrixXd tq = q * st.theta.transpose(), hq = q * st.h_qc.transpose();
   Eigen::MatrixXd alpha = basis_.e0 * tq - omega * (basis_.e1 * hq);
   alpha.array() += root_angle_;
   const Eigen::MatrixXd e1t = basis_.e1 * tq, e2h = basis_.e2 * hq;
   const Eigen::MatrixXd alpha_rate = omega * e1t - omega * omega * e2h;
   const Eigen::MatrixXd alpha_per_omega = -(basis_.e1 * hq), rate_per_omega = e1t - 2.0 * omega * e2h;
-  const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(w, w);
-  const Eigen::MatrixXd& d1 = basis_.d1;
-  const Eigen::MatrixXd& d2 = basis_.d2;
   const StaticDeviation& dev = system_.deviation();
-  const OneraStallCoefficients& sc = stall_;
   const int m = basis_.samples;
-  enum Column { kR1, kR2, kAlpha, kRate, kOmega };
-  Eigen::MatrixXd pointwise(m, 5);
+  // Every station's and load's samples side by side (columns 5 (2 s + load) ...), so that their
+  // coefficients and means are one product each.
+  Eigen::MatrixXd coefficients(w, 2 * ns);
+  for (Eigen::Index b = 0; b < 2 * ns; ++b) coefficients.col(b) = v.segment((nq + b) * w, w);
+  const Eigen::MatrixXd values = basis_.e0 * coefficients, rates = basis_.e1 * coefficients;  // m x 2 N_s
+  Eigen::MatrixXd pointwise_all(m, 5 * 2 * ns);
+  std::vector<int> region(static_cast<std::size_t>(m));
   for (Eigen::Index s = 0; s < ns; ++s) {
     const double rho = rho_[s];
+    for (int j = 0; j < m; ++j) region[static_cast<std::size_t>(j)] = dev.region(alpha(j, s));
     for (int load = 0; load < 2; ++load) {
-      const Eigen::Index col = (nq + 2 * s + load) * w;
-      const Eigen::VectorXd c = v.segment(col, w);
-      const Eigen::VectorXd cv = basis_.e0 * c, c1 = basis_.e1 * c;
-      for (int j = 0; j < m; ++j) {
+      const auto cv = values.col(2 * s + load), c1 = rates.col(2 * s + load);
+      auto pointwise = pointwise_all.middleCols(5 * (2 * s + load), 5);
+      // Sample j's derivatives on the branch of the polar of region r.
+      auto sample = [&](int j, int r) {
         const double a = alpha(j, s);
-        const int region = dev.region(a);
-        const double sl = load == 0 ? dev.lift_slope(region) : dev.moment_slope(region);
-        const double d = load == 0 ? dev.lift(a, region) : dev.moment(a, region);
+        const double sl = load == 0 ? dev.lift_slope(r) : dev.moment_slope(r);
+        const double d = load == 0 ? dev.lift(a, r) : dev.moment(a, r);
         // The station's own time: its rates are rho times the reference ones (evaluate()).
         const StallSampleDerivatives p =
-            stall_sample_derivatives(sc, d, sl, cv[j], rho * omega, c1[j], rho * alpha_rate(j, s));
-        pointwise(j, kR1) = rho * p.r1;
-        pointwise(j, kR2) = p.r2;
-        pointwise(j, kAlpha) = p.d_alpha;
-        pointwise(j, kRate) = rho * p.d_rate;
-        pointwise(j, kOmega) =
+            stall_sample_derivatives(stall_, d, sl, cv[j], rho * omega, c1[j], rho * alpha_rate(j, s));
+        Eigen::Matrix<double, 1, 5> row;
+        row[kStallR1] = rho * p.r1;
+        row[kStallR2] = p.r2;
+        row[kStallAlpha] = p.d_alpha;
+        row[kStallRate] = rho * p.d_rate;
+        row[kStallOmega] =
             rho * p.r1 * c1[j] + p.d_alpha * alpha_per_omega(j, s) + rho * p.d_rate * rate_per_omega(j, s);
+        return row;
+      };
+      for (int j = 0; j < m; ++j) {
+        const int r = region[static_cast<std::size_t>(j)];
+        pointwise.row(j) = sample(j, r);
+        if (!hill_operator) continue;
+        // A node crossed within sample j's cell [psi_j - h/2, psi_j + h/2] (alpha linear between
+        // samples): the cell's share past it on its own branch.
+        for (const int side : {-1, 1}) {
+          const int k = (j + side + m) % m;
+          const int other = region[static_cast<std::size_t>(k)];
+          if (std::abs(other - r) != 1) continue;
+          const double node = dev.nodes()[static_cast<std::size_t>(std::min(r, other))];
+          const double t = (node - alpha(j, s)) / (alpha(k, s) - alpha(j, s));  // from psi_j towards psi_k
+          if (t >= 0.0 && t < 0.5) pointwise.row(j) += (0.5 - t) * (sample(j, other) - pointwise.row(j));
+        }
       }
-      const Eigen::MatrixXd means = basis_.products * pointwise;  // one pass over the samples
-      jac.block(col, col, w, w) = (rho * rho * omega * omega) * d2 +
-                                  omega * (basis_.multiplication_operator(means.col(kR1)) * d1) +
-                                  basis_.multiplication_operator(means.col(kR2));
-      const Eigen::MatrixXd t_alpha = basis_.multiplication_operator(means.col(kAlpha));
-      const Eigen::MatrixXd t_rate = basis_.multiplication_operator(means.col(kRate));
-      const Eigen::MatrixXd t_alpha_d1 = t_alpha * d1, t_rate_d1 = t_rate * d1, t_rate_d2 = t_rate * d2;
-      for (Eigen::Index k = 0; k < nq; ++k) {
-        const double th = st.theta(s, k), h = st.h_qc(s, k);
-        jac.block(col, k * w, w, w) =
-            th * t_alpha - (h * omega) * t_alpha_d1 + (th * omega) * t_rate_d1 - (h * omega * omega) * t_rate_d2;
-      }
-      // The projection's coefficients are the first 2N + 1 means, doubled but for the mean.
-      Eigen::VectorXd column = 2.0 * means.col(kOmega).head(w);
-      column[0] *= 0.5;
-      omega_column.segment(col, w) = column + (2.0 * rho * rho * omega) * (d2 * c);
     }
   }
-  jac.col(omega_slot) = omega_column;  // the phase mode's a1 is fixed: its column is omega's
-  return jac;
+  if (!hill_operator) {
+    const Eigen::MatrixXd means = basis_.products * pointwise_all;  // one pass over the samples
+    for (Eigen::Index s = 0; s < ns; ++s) {
+      for (int load = 0; load < 2; ++load) use(s, load, means.middleCols(5 * (2 * s + load), 5));
+    }
+    return;
+  }
+  // Hill's operator needs the first four columns; those of a station attached over the whole cycle
+  // are constant (dCz = 0: r1 = r10, r2 = r20^2, no alpha terms), their means exact without the product.
+  std::vector<Eigen::Index> varying;
+  for (Eigen::Index b = 0; b < 2 * ns; ++b) {
+    const auto block = pointwise_all.middleCols(5 * b, 4);
+    if ((block.rowwise() - block.row(0)).cwiseAbs().maxCoeff() > 0.0) varying.push_back(b);
+  }
+  Eigen::MatrixXd gathered(m, 4 * static_cast<Eigen::Index>(varying.size()));
+  for (std::size_t i = 0; i < varying.size(); ++i) {
+    gathered.middleCols(4 * static_cast<Eigen::Index>(i), 4) = pointwise_all.middleCols(5 * varying[i], 4);
+  }
+  const Eigen::MatrixXd products = basis_.products * gathered;
+  Eigen::MatrixXd means = Eigen::MatrixXd::Zero(basis_.products.rows(), 5);
+  for (Eigen::Index b = 0, next = 0; b < 2 * ns; ++b) {
+    means.setZero();
+    if (next < static_cast<Eigen::Index>(varying.size()) && varying[static_cast<std::size_t>(next)] == b) {
+      means.leftCols(4) = products.middleCols(4 * next, 4);
+      ++next;
+    } else {
+      means.row(0).head(4) = pointwise_all.row(0).segment(5 * b, 4);
+    }
+    use(b / 2, static_cast<int>(b % 2), means);
+  }
 }
 
 Eigen::VectorXd StripHarmonicBalance::pack_unknowns(const StripHbnSolution& solution) const {

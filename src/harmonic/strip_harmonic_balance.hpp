@@ -33,10 +33,13 @@
 
 #include <Eigen/Dense>
 
+#include <complex>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "harmonic/fourier_basis.hpp"
+#include "harmonic/hill_exponent.hpp"
 #include "harmonic/harmonic_balance_n.hpp"  // HbnOptions, FourierCoefficients
 #include "harmonic/report_harmonic_balance.hpp"  // HbSolveStatus
 #include "model/model_definition.hpp"
@@ -126,6 +129,22 @@ class StripHarmonicBalance {
   void residual_with_speed(const Eigen::VectorXd& y, int phase_mode, Eigen::VectorXd& f,
                            Eigen::MatrixXd* jacobian) const;
 
+  /// Floquet exponents of the cycle of solution `x` (converged at this solver's speed, any
+  /// harmonics: resized to this solver's) by Hill's method (hill_exponent.hpp, docs/model.md
+  /// section 9a): one Newton iteration per seed (lambda per tau; e.g. log(mu) / T of a
+  /// time-domain multiplier, or the exponent at the previous point of a branch), each converging
+  /// to the exponent nearest it in Newton's sense. Every factorisation of A(lambda) eliminates the
+  /// stall unknowns station by station (2 N_s blocks of W x W), then solves the n W structure
+  /// rows: O(N_s W^3 + (n W)^3), against O((n + 2 N_s)^3 W^3) for A(lambda) as one matrix.
+  [[nodiscard]] std::vector<HillExponent> hill_exponents(const StripHbnSolution& x,
+                                                         const std::vector<std::complex<double>>& seeds,
+                                                         const HillOptions& options = {}) const;
+  /// The same at airspeed speed_m_s (> 0) instead of the solver's: the structure rows' K(U) and
+  /// D(U) follow it, as in residual_with_speed (a branch's points, one solver for all).
+  [[nodiscard]] std::vector<HillExponent> hill_exponents(const StripHbnSolution& x, double speed_m_s,
+                                                         const std::vector<std::complex<double>>& seeds,
+                                                         const HillOptions& options = {}) const;
+
   /// Fourier coefficients of alpha_s at every station (linear in the modal ones: exact).
   [[nodiscard]] std::vector<FourierCoefficients> alpha_coefficients(const StripHbnSolution& x) const;
 
@@ -152,6 +171,18 @@ class StripHarmonicBalance {
   [[nodiscard]] Eigen::MatrixXd jacobian_at(const Eigen::VectorXd& v, int phase_mode, const SpeedTerms& speed) const;
   // The complex matrix G(nu) of the structure rows and its derivative in nu.
   void impedance(double nu, const SpeedTerms& speed, Eigen::MatrixXcd& g, Eigen::MatrixXcd* dg) const;
+  // G at a complex Laplace variable s per tau (G(nu) = G(s = i nu)) and dG/ds.
+  void impedance_at(std::complex<double> s, const SpeedTerms& speed, Eigen::MatrixXcd& g, Eigen::MatrixXcd* dg) const;
+  // The stall residual's pointwise derivatives at the AFT samples of solution v, per station s
+  // and load (0 lift, 1 moment), as their mean products with the harmonics up to 2N ((4N + 1) x 5,
+  // columns kStall*: rho r1, r2, dR/dalpha, rho dR/dalpha', dR/domega), handed to `use`. The
+  // derivatives jump where alpha_s crosses a node, so sampled they are the exact derivatives of
+  // the sampled residual (Newton's Jacobian) but only O(1/M) means of the continuous ones. For
+  // `hill_operator` a sample whose cell holds a crossing weights its two branches by the cell's
+  // shares (the crossing from alpha linear between samples), O(1/M^2), and dR/domega is left 0.
+  enum StallColumn { kStallR1, kStallR2, kStallAlpha, kStallRate, kStallOmega };
+  void for_each_stall_linearisation(const Eigen::VectorXd& v, int phase_mode, bool hill_operator,
+                                    const std::function<void(Eigen::Index, int, const Eigen::MatrixXd&)>& use) const;
   [[nodiscard]] Eigen::MatrixXd modal_matrix(const Eigen::VectorXd& v, int phase_mode) const;  // W x n
   StripHbnResult newton(Eigen::VectorXd v, int phase_mode, const std::vector<int>& active, int max_iterations) const;
   [[nodiscard]] StripHbnSolution with_stall_parts(StripHbnSolution x) const;

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "numerics/option_checks.hpp"
+#include "numerics/pseudo_random.hpp"
 #include "stability/variational_block.hpp"
 
 namespace stallflutter {
@@ -74,17 +75,6 @@ variational::Backend resolve(SensitivityBackend backend) {
     case SensitivityBackend::kFehlberg78: return variational::Backend::kFehlberg78;
   }
   return variational::Backend::kFehlberg78;
-}
-
-// A fixed pseudo-random start (a 64-bit LCG, uniform in [-1, 1]): generic, so that it has a
-// component along every eigenvector, and reproducible.
-Eigen::VectorXd start_vector(Eigen::Index n, std::uint64_t& state) {
-  Eigen::VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    v[i] = static_cast<double>(state >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-  }
-  return v;
 }
 
 bool by_modulus(const std::complex<double>& a, const std::complex<double>& b) {
@@ -209,7 +199,7 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
   auto append = [&](Eigen::VectorXd w, int d) {
     if (!(orthogonalise(w, d) > 1e-10)) {
       for (int attempt = 0; attempt < 4; ++attempt) {
-        w = start_vector(mi, seed);
+        w = pseudo_random_vector(mi, seed);
         if (orthogonalise(w, d) > 1e-3) break;
       }
     }
@@ -223,7 +213,7 @@ DominantMultipliers dominant_multipliers(PiecewiseOdeSystem& system, std::span<c
     d = static_cast<int>(m);
   } else {
     if (options.autonomous) basis.col(d++) = q0;
-    append(start_vector(mi, seed), d);
+    append(pseudo_random_vector(mi, seed), d);
     ++d;
   }
   {

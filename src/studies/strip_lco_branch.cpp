@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <numbers>
 
 #include "model/strip_aeroelastic_system.hpp"
@@ -11,6 +13,10 @@
 #include "studies/strip_simulation.hpp"  // strip_floquet_defaults
 
 namespace stallflutter {
+
+const char* to_string(StripBranchStability method) {
+  return method == StripBranchStability::kHill ? "hill" : "time_domain";
+}
 
 StripLcoBranchOptions::StripLcoBranchOptions() : floquet(strip_floquet_defaults()) {}
 
@@ -28,6 +34,7 @@ bool StripLcoBranchOptions::IsValid(std::string* why) const {
                                    "(the outermost)",
                                    monitor_station));
   }
+  if (stability && stability_method == StripBranchStability::kHill && !hill.IsValid(why)) return false;
   if (stability) return floquet.IsValid(why);
   return true;
 }
@@ -76,14 +83,34 @@ StripLcoBranch continue_strip_lco_branch(const ModelDefinition& definition, cons
   scale.head(hb.modes() * width).setConstant(options.modal_scale);
   scale[phase_mode * width + 1] = 1.0;  // omega's slot
 
+  // Hill's exponents of the previous point (per tau), its seeds at the next; empty: none yet.
+  std::vector<std::complex<double>> tracked;
   const BranchStability floquet = [&](const Eigen::VectorXd& y, double& measure) {
     const double u = y[y.size() - 1];
     const StripHbnSolution x = hb.unpack_unknowns(y.head(y.size() - 1), phase_mode);
+    const double period = 2.0 * std::numbers::pi / x.omega;
+    const double threshold = 1.0 - options.floquet.stability_tolerance;
+    if (options.stability_method == StripBranchStability::kHill && !tracked.empty()) {
+      const std::vector<HillExponent> e = hb.hill_exponents(x, u, tracked, options.hill);
+      if (std::all_of(e.begin(), e.end(), [](const HillExponent& h) { return h.converged(); })) {
+        measure = 0.0;
+        for (std::size_t i = 0; i < e.size(); ++i) {
+          tracked[i] = e[i].exponent;
+          measure = std::max(measure, std::abs(e[i].multiplier));
+        }
+        return measure < threshold;
+      }
+    }
     StripAeroelasticSystem system(structure, definition.aero, definition.root_angle_rad, u);
     // state_at_phase is in reduced time, independent of the speed: hb serves every speed.
-    const FloquetResult f =
-        floquet_multipliers(system, hb.state_at_phase(x, 0.0), 2.0 * std::numbers::pi / x.omega, options.floquet);
+    const FloquetResult f = floquet_multipliers(system, hb.state_at_phase(x, 0.0), period, options.floquet);
     measure = f.usable() ? f.largest_nontrivial_modulus : NAN;
+    tracked.clear();
+    if (f.usable() && options.stability_method == StripBranchStability::kHill) {
+      for (const std::complex<double>& mu : f.multipliers) {
+        if (mu != f.trivial) tracked.push_back(std::log(mu) / period);
+      }
+    }
     return f.usable() && f.stable;
   };
   const Eigen::Index sine_slot = phase_mode * width + 2;

@@ -8,12 +8,12 @@
 /// phase mode's sine coefficient b1 (its first harmonic, the cosine slot carrying omega).
 ///
 /// Arclength scales: every mode's Fourier coefficients in modal_scale (modal units), the
-/// frequency, the stall parts and the speed (1 m/s) in 1. Optionally each point's stability,
+/// frequency, the stall parts and the speed (1 m/s) in 1. Optionally each point's stability
+/// (StripBranchStability): by Hill's method on the point's HB-N solution (the default), or
 /// from floquet_multipliers of the StripAeroelasticSystem at the point's speed through the HB-N
 /// state at phase 0 over the HB-N period (strip_floquet_defaults: the dominant multiplier by
-/// Krylov). Off by default: about 0.25 s a point at 2 + 2 modes and 8 stations, against a few
-/// milliseconds for the point itself; the HB state closes the orbit only to the truncation
-/// error, which FloquetResult::closure_error reports. No I/O.
+/// Krylov; the HB state closes the orbit only to the truncation error, which
+/// FloquetResult::closure_error reports). No I/O.
 
 #include <string>
 #include <vector>
@@ -27,13 +27,31 @@
 
 namespace stallflutter {
 
+/// How a strip branch point's stability is computed.
+enum class StripBranchStability {
+  /// Hill's method on the point's HB-N solution (StripHarmonicBalance::hill_exponents; docs/model.md
+  /// 9a), each exponent by Newton from the previous point's: the time domain's dominant
+  /// multipliers at the branch's first point (and after a point where Newton failed) seed it.
+  /// It tracks the exponents so seeded: the largest nontrivial of the first point, `floquet.krylov.count`
+  /// of them. About 3 ms a point at HB-8 with 2 + 2 modes and 16 stations (bench/floquet_bench.cpp).
+  kHill,
+  /// floquet_multipliers through the HB-N state at phase 0, at every point (about 70 ms a point).
+  kTimeDomain,
+};
+/// "hill", "time_domain".
+const char* to_string(StripBranchStability method);
+
 struct StripLcoBranchOptions {
   int harmonics = 8;  ///< N of HB-N, >= 1
   int samples = 0;    ///< AFT samples per period (HbnOptions::samples; 0: 128 N)
   ContinuationOptions continuation;  ///< steps in scaled arclength, the speed in m/s
-  /// Floquet at every point (floquet options below): off by default, ~0.25 s a point.
+  /// Floquet at every point (stability_method): off by default.
   bool stability = false;
-  FloquetOptions floquet;  ///< the defaults of a strip run unless set (strip_floquet_defaults)
+  StripBranchStability stability_method = StripBranchStability::kHill;
+  /// kTimeDomain's analysis at every point, kHill's at its first point and wherever Hill's
+  /// Newton does not converge (the defaults of a strip run unless set: strip_floquet_defaults).
+  FloquetOptions floquet;
+  HillOptions hill;  ///< kHill's Newton
   /// The branch ends where the phase mode's first harmonic falls below this (the onset).
   /// Modal units, finite, >= 0.
   double minimum_amplitude = 1e-6;

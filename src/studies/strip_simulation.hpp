@@ -28,14 +28,16 @@ namespace stallflutter {
 
 /// The FloquetOptions of a strip run: the defaults with krylov.count = 1 (the largest nontrivial
 /// multiplier decides the verdict), krylov.max_dimension = 60 and krylov.residual_tolerance =
-/// 1e-8. On the 16-station wing at 12 m/s (88 states) the next multipliers form a cluster near
-/// 0.18 in modulus against 0.355 for the first: residual 1e-9 takes 52 products, 1e-8 takes 37
-/// and leaves |mu| within 1.5e-9 of the full monodromy's (bench/floquet_bench.cpp, BM_Strip*).
+/// 1e-6. Strip theory's J v are directional differences of f, whose noise leaves the Ritz
+/// residuals a floor: on the 16-station wing at 12 m/s (88 states) the largest multiplier has
+/// settled to 2e-8 by 10 products, with its residual at 3e-7, which then falls by 2 in 27 more
+/// products (1e-8 took 37). At 1e-6: 10 products, |mu| within 1.9e-8 of the full monodromy's,
+/// 63 ms against 241 ms (bench/floquet_bench.cpp, BM_Strip*).
 inline FloquetOptions strip_floquet_defaults() {
   FloquetOptions f;
   f.krylov.count = 1;
   f.krylov.max_dimension = 60;
-  f.krylov.residual_tolerance = 1e-8;
+  f.krylov.residual_tolerance = 1e-6;
   return f;
 }
 
