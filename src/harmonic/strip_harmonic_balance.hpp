@@ -131,9 +131,9 @@ class StripHarmonicBalance {
 
   /// Floquet exponents of the cycle of solution `x` (converged at this solver's speed, any
   /// harmonics: resized to this solver's) by Hill's method (hill_exponent.hpp, docs/model.md
-  /// section 9a): one Newton iteration per seed (lambda per tau; e.g. log(mu) / T of a
-  /// time-domain multiplier, or the exponent at the previous point of a branch), each converging
-  /// to the exponent nearest it in Newton's sense. Every factorisation of A(lambda) eliminates the
+  /// section 9a): Newton's method from each seed (lambda per tau; e.g. log(mu) / T of a
+  /// time-domain multiplier, or the exponent at the previous point of a branch), converging to
+  /// the exponent nearest it in Newton's sense. Every factorisation of A(lambda) eliminates the
   /// stall unknowns station by station (2 N_s blocks of W x W), then solves the n W structure
   /// rows: O(N_s W^3 + (n W)^3), against O((n + 2 N_s)^3 W^3) for A(lambda) as one matrix.
   [[nodiscard]] std::vector<HillExponent> hill_exponents(const StripHbnSolution& x,

@@ -14,6 +14,12 @@
 
 namespace stallflutter {
 
+namespace {
+// A Hill multiplier this close to 1 is checked by the time domain (the trivial one is 1 to the
+// HB-N's own error, below 1e-5 from HB-4 on: docs/model.md 9a).
+constexpr double kNearTrivial = 1e-3;
+}  // namespace
+
 const char* to_string(StripBranchStability method) {
   return method == StripBranchStability::kHill ? "hill" : "time_domain";
 }
@@ -92,7 +98,12 @@ StripLcoBranch continue_strip_lco_branch(const ModelDefinition& definition, cons
     const double threshold = 1.0 - options.floquet.stability_tolerance;
     if (options.stability_method == StripBranchStability::kHill && !tracked.empty()) {
       const std::vector<HillExponent> e = hb.hill_exponents(x, u, tracked, options.hill);
-      if (std::all_of(e.begin(), e.end(), [](const HillExponent& h) { return h.converged(); })) {
+      // Near 1 a tracked exponent may have slid onto the trivial one (0 modulo i omega), which
+      // Newton cannot tell from a real multiplier crossing 1 (a fold): the time domain decides there.
+      const auto tracked_well = [](const HillExponent& h) {
+        return h.converged() && std::abs(h.multiplier - 1.0) > kNearTrivial;
+      };
+      if (std::all_of(e.begin(), e.end(), tracked_well)) {
         measure = 0.0;
         for (std::size_t i = 0; i < e.size(); ++i) {
           tracked[i] = e[i].exponent;

@@ -33,7 +33,9 @@ enum class StripBranchStability {
   /// 9a), each exponent by Newton from the previous point's: the time domain's dominant
   /// multipliers at the branch's first point (and after a point where Newton failed) seed it.
   /// It tracks the exponents so seeded: the largest nontrivial of the first point, `floquet.krylov.count`
-  /// of them. About 3 ms a point at HB-8 with 2 + 2 modes and 16 stations (bench/floquet_bench.cpp).
+  /// of them; a point where one comes within 1e-3 of 1 (a fold, or a slide onto the trivial
+  /// exponent) is the time domain's too. About 3 ms a point at HB-8 with 2 + 2 modes and 16
+  /// stations (bench/floquet_bench.cpp).
   kHill,
   /// floquet_multipliers through the HB-N state at phase 0, at every point (about 70 ms a point).
   kTimeDomain,
