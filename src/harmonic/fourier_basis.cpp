@@ -79,4 +79,23 @@ Eigen::MatrixXd FourierBasis::multiplication_operator(const Eigen::VectorXd& spe
   return t;
 }
 
+Eigen::MatrixXd FourierBasis::times_d1(const Eigen::MatrixXd& t) {
+  Eigen::MatrixXd out(t.rows(), t.cols());
+  out.col(0).setZero();
+  for (Eigen::Index k = 1; 2 * k < t.cols(); ++k) {
+    out.col(2 * k) = static_cast<double>(k) * t.col(2 * k - 1);
+    out.col(2 * k - 1) = -static_cast<double>(k) * t.col(2 * k);
+  }
+  return out;
+}
+
+Eigen::MatrixXd FourierBasis::times_d2(const Eigen::MatrixXd& t) {
+  Eigen::MatrixXd out(t.rows(), t.cols());
+  out.col(0).setZero();
+  for (Eigen::Index k = 1; 2 * k < t.cols(); ++k) {
+    out.middleCols(2 * k - 1, 2) = -static_cast<double>(k * k) * t.middleCols(2 * k - 1, 2);
+  }
+  return out;
+}
+
 }  // namespace stallflutter

@@ -27,6 +27,10 @@ struct FourierBasis {
   /// The Galerkin matrix of multiplying by a sampled function d, P diag(d) E0 (W x W), from d's
   /// mean products with the harmonics up to 2N (`means` = products * d).
   [[nodiscard]] Eigen::MatrixXd multiplication_operator(const Eigen::VectorXd& means) const;
+  /// t d1 and t d2 for a W-column t, in O(W^2) (the same values as the dense products): column 2k
+  /// of t d1 is k times t's column 2k - 1, column 2k - 1 is -k times its column 2k; d2 = -k^2 on both.
+  [[nodiscard]] static Eigen::MatrixXd times_d1(const Eigen::MatrixXd& t);
+  [[nodiscard]] static Eigen::MatrixXd times_d2(const Eigen::MatrixXd& t);
 };
 
 }  // namespace stallflutter

@@ -237,17 +237,17 @@ Eigen::MatrixXd StripHarmonicBalance::jacobian_at(const Eigen::VectorXd& v, int 
   // E1 = E0 D1 and E2 = E0 D1^2, each block is a multiplication operator of a pointwise
   // derivative times a polynomial in D1 (as HarmonicBalanceN::jacobian).
   const StripStructure& st = system_.structure();
-  const Eigen::MatrixXd& d1 = basis_.d1;
   const Eigen::MatrixXd& d2 = basis_.d2;
   for_each_stall_linearisation(v, phase_mode, false, [&](Eigen::Index s, int load, const Eigen::MatrixXd& means) {
     const double rho = rho_[s];
     const Eigen::Index col = (nq + 2 * s + load) * w;
     jac.block(col, col, w, w) = (rho * rho * omega * omega) * d2 +
-                                omega * (basis_.multiplication_operator(means.col(kStallR1)) * d1) +
+                                omega * FourierBasis::times_d1(basis_.multiplication_operator(means.col(kStallR1))) +
                                 basis_.multiplication_operator(means.col(kStallR2));
     const Eigen::MatrixXd t_alpha = basis_.multiplication_operator(means.col(kStallAlpha));
     const Eigen::MatrixXd t_rate = basis_.multiplication_operator(means.col(kStallRate));
-    const Eigen::MatrixXd t_alpha_d1 = t_alpha * d1, t_rate_d1 = t_rate * d1, t_rate_d2 = t_rate * d2;
+    const Eigen::MatrixXd t_alpha_d1 = FourierBasis::times_d1(t_alpha), t_rate_d1 = FourierBasis::times_d1(t_rate);
+    const Eigen::MatrixXd t_rate_d2 = FourierBasis::times_d2(t_rate);
     for (Eigen::Index k = 0; k < nq; ++k) {
       const double th = st.theta(s, k), h = st.h_qc(s, k);
       jac.block(col, k * w, w, w) =

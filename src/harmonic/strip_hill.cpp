@@ -72,7 +72,7 @@ void apply_function_of_rate(const Eigen::VectorXcd& plus, const Eigen::VectorXcd
 }
 // The same function as a W x W matrix.
 void function_of_rate_matrix(const Eigen::VectorXcd& plus, const Eigen::VectorXcd& minus,
-                             Eigen::Map<Eigen::MatrixXcd> m) {
+                             Eigen::Ref<Eigen::MatrixXcd> m) {
   m.setZero();
   m(0, 0) = plus[0];
   for (Eigen::Index n = 1; 2 * n < m.rows(); ++n) {
@@ -81,27 +81,6 @@ void function_of_rate_matrix(const Eigen::VectorXcd& plus, const Eigen::VectorXc
     m(2 * n - 1, 2 * n) = -std::complex<double>(0.0, 1.0) * diff;
     m(2 * n, 2 * n - 1) = std::complex<double>(0.0, 1.0) * diff;
   }
-}
-
-// t D1 and t D2 (FourierBasis::d1, d2) in O(W^2): D1 maps harmonic k's (a, b) to (k b, -k a),
-// so column 2k of t D1 is k times t's column 2k - 1 and column 2k - 1 is -k times its column 2k;
-// D2 = D1^2 is -k^2 on both.
-Eigen::MatrixXd times_d1(const Eigen::MatrixXd& t) {
-  Eigen::MatrixXd out(t.rows(), t.cols());
-  out.col(0).setZero();
-  for (Eigen::Index k = 1; 2 * k < t.cols(); ++k) {
-    out.col(2 * k) = static_cast<double>(k) * t.col(2 * k - 1);
-    out.col(2 * k - 1) = -static_cast<double>(k) * t.col(2 * k);
-  }
-  return out;
-}
-Eigen::MatrixXd times_d2(const Eigen::MatrixXd& t) {
-  Eigen::MatrixXd out(t.rows(), t.cols());
-  out.col(0).setZero();
-  for (Eigen::Index k = 1; 2 * k < t.cols(); ++k) {
-    out.middleCols(2 * k - 1, 2) = -static_cast<double>(k * k) * t.middleCols(2 * k - 1, 2);
-  }
-  return out;
 }
 
 }  // namespace
@@ -181,12 +160,12 @@ std::vector<HillExponent> StripHarmonicBalance::hill_exponents(const StripHbnSol
     const Eigen::MatrixXd t_alpha = basis_.multiplication_operator(means.col(kStallAlpha));
     const Eigen::MatrixXd t_rate = basis_.multiplication_operator(means.col(kStallRate));
     r.rho2 = rho * rho;
-    const Eigen::MatrixXd t_r1_d1 = times_d1(t_r1), t_alpha_d1 = times_d1(t_alpha), t_rate_d1 = times_d1(t_rate);
+    const Eigen::MatrixXd t_r1_d1 = FourierBasis::times_d1(t_r1), t_alpha_d1 = FourierBasis::times_d1(t_alpha), t_rate_d1 = FourierBasis::times_d1(t_rate);
     r.b0 = (r.rho2 * omega * omega) * d2 + omega * t_r1_d1 + t_r2;
     r.b1 = (2.0 * r.rho2 * omega) * d1 + t_r1;
     r.x0 = t_alpha + omega * t_rate_d1;
     r.x1 = t_rate;
-    r.y0 = -omega * t_alpha_d1 - (omega * omega) * times_d2(t_rate);
+    r.y0 = -omega * t_alpha_d1 - (omega * omega) * FourierBasis::times_d2(t_rate);
     r.y1 = -t_alpha - (2.0 * omega) * t_rate_d1;
     r.constant = means.bottomRows(means.rows() - 1).leftCols(4).cwiseAbs().maxCoeff() == 0.0;
     r.r1 = means(0, kStallR1);
@@ -198,54 +177,48 @@ std::vector<HillExponent> StripHarmonicBalance::hill_exponents(const StripHbnSol
     return load == 0 ? lift_weight_t_(i, s) : moment_weight_t_(i, s);
   };
 
-  // G(s) and dG/ds at s = lambda (harmonic 0) and s = +-i n omega + lambda (harmonic n): on the
-  // cosine and sine coefficients (a, b) of harmonic n, a function G of L = omega D1 + lambda is
-  // a' = (G+ + G-) a / 2 - i (G+ - G-) b / 2,  b' = i (G+ - G-) a / 2 + (G+ + G-) b / 2
-  // (D1's eigenvectors (1, +-i), eigenvalues +-i n); at lambda = 0, G- = conj(G+) and this is
-  // the HB-N's Re G, Im G.
+  // G(s) and dG/ds at s = lambda (harmonic 0) and s = lambda +- i n omega (harmonic n): entry
+  // (i, k) of G(L) is the function of L with those values (function_of_rate_matrix); at
+  // lambda = 0, G- = conj(G+) and it is the HB-N's Re G, Im G.
   struct Structure {
-    std::vector<Eigen::MatrixXcd> g_plus, g_minus, dg_plus, dg_minus;  // per harmonic (0: both G(lambda))
+    // Per mode pair i + n k, per harmonic: G+, G-, dG+/ds, dG-/ds.
+    std::vector<Eigen::VectorXcd> plus, minus, d_plus, d_minus;
   };
   auto structure_at = [&](Complex lambda) {
     Structure s;
-    s.g_plus.resize(static_cast<std::size_t>(n_ + 1));
-    s.g_minus.resize(s.g_plus.size());
-    s.dg_plus.resize(s.g_plus.size());
-    s.dg_minus.resize(s.g_plus.size());
+    for (auto* v : {&s.plus, &s.minus, &s.d_plus, &s.d_minus}) {
+      v->assign(static_cast<std::size_t>(nq * nq), Eigen::VectorXcd(n_ + 1));
+    }
+    Eigen::MatrixXcd g, dg;
     for (int n = 0; n <= n_; ++n) {
-      const auto h = static_cast<std::size_t>(n);
-      impedance_at(lambda + kI * (n * omega), speed, s.g_plus[h], &s.dg_plus[h]);
-      if (n == 0) {
-        s.g_minus[h] = s.g_plus[h];
-        s.dg_minus[h] = s.dg_plus[h];
-      } else {
-        impedance_at(lambda - kI * (n * omega), speed, s.g_minus[h], &s.dg_minus[h]);
+      for (const int sign : {1, -1}) {
+        if (n == 0 && sign < 0) continue;
+        impedance_at(lambda + static_cast<double>(sign * n) * omega * kI, speed, g, &dg);
+        for (Eigen::Index i = 0; i < nq; ++i) {
+          for (Eigen::Index k = 0; k < nq; ++k) {
+            const auto p = static_cast<std::size_t>(i + nq * k);
+            (sign > 0 ? s.plus : s.minus)[p][n] = g(i, k);
+            (sign > 0 ? s.d_plus : s.d_minus)[p][n] = dg(i, k);
+            if (n == 0) {
+              s.minus[p][0] = g(i, k);
+              s.d_minus[p][0] = dg(i, k);
+            }
+          }
+        }
       }
     }
     return s;
   };
   // y_q = G(L) x_q (or dG/ds(L) x_q with `derivative`), the structure rows' own part.
   auto apply_structure = [&](const Structure& s, bool derivative, const Eigen::VectorXcd& x, Eigen::VectorXcd& y) {
-    for (int n = 0; n <= n_; ++n) {
-      const auto h = static_cast<std::size_t>(n);
-      const Eigen::MatrixXcd& gp = derivative ? s.dg_plus[h] : s.g_plus[h];
-      const Eigen::MatrixXcd& gm = derivative ? s.dg_minus[h] : s.g_minus[h];
-      Eigen::VectorXcd a(nq), b(nq);
-      const Eigen::Index c = n == 0 ? 0 : 2 * n - 1, sn = 2 * n;
+    Eigen::VectorXcd term(w);
+    for (Eigen::Index i = 0; i < nq; ++i) {
+      y.segment(i * w, w).setZero();
       for (Eigen::Index k = 0; k < nq; ++k) {
-        a[k] = x[k * w + c];
-        b[k] = n == 0 ? 0.0 : x[k * w + sn];
-      }
-      if (n == 0) {
-        const Eigen::VectorXcd r = gp * a;
-        for (Eigen::Index i = 0; i < nq; ++i) y[i * w] = r[i];
-        continue;
-      }
-      const Eigen::VectorXcd sum_a = 0.5 * (gp * a + gm * a), diff_a = 0.5 * (gp * a - gm * a);
-      const Eigen::VectorXcd sum_b = 0.5 * (gp * b + gm * b), diff_b = 0.5 * (gp * b - gm * b);
-      for (Eigen::Index i = 0; i < nq; ++i) {
-        y[i * w + c] = sum_a[i] - kI * diff_b[i];
-        y[i * w + sn] = kI * diff_a[i] + sum_b[i];
+        const auto p = static_cast<std::size_t>(i + nq * k);
+        apply_function_of_rate(derivative ? s.d_plus[p] : s.plus[p], derivative ? s.d_minus[p] : s.minus[p],
+                               x.segment(k * w, w), term);
+        y.segment(i * w, w) += term;
       }
     }
   };
@@ -313,23 +286,10 @@ std::vector<HillExponent> StripHarmonicBalance::hill_exponents(const StripHbnSol
   auto factorise = [&](Complex lambda, Factorised& f) {
     f.structure = structure_at(lambda);
     Eigen::MatrixXcd schur = Eigen::MatrixXcd::Zero(nqw, nqw);
-    for (int n = 0; n <= n_; ++n) {  // G(L), harmonic by harmonic (apply_structure's blocks)
-      const auto h = static_cast<std::size_t>(n);
-      const Eigen::MatrixXcd& gp = f.structure.g_plus[h];
-      const Eigen::MatrixXcd& gm = f.structure.g_minus[h];
-      const Eigen::Index c = n == 0 ? 0 : 2 * n - 1, sn = 2 * n;
-      for (Eigen::Index i = 0; i < nq; ++i) {
-        for (Eigen::Index k = 0; k < nq; ++k) {
-          if (n == 0) {
-            schur(i * w, k * w) = gp(i, k);
-            continue;
-          }
-          const Complex sum = 0.5 * (gp(i, k) + gm(i, k)), diff = 0.5 * (gp(i, k) - gm(i, k));
-          schur(i * w + c, k * w + c) = sum;
-          schur(i * w + c, k * w + sn) = -kI * diff;
-          schur(i * w + sn, k * w + c) = kI * diff;
-          schur(i * w + sn, k * w + sn) = sum;
-        }
+    for (Eigen::Index i = 0; i < nq; ++i) {  // G(L), a function of L per mode pair
+      for (Eigen::Index k = 0; k < nq; ++k) {
+        const auto p = static_cast<std::size_t>(i + nq * k);
+        function_of_rate_matrix(f.structure.plus[p], f.structure.minus[p], schur.block(i * w, k * w, w, w));
       }
     }
     f.blocks.resize(rows.size());
